@@ -37,6 +37,7 @@ def _summary(docs, errors: int) -> None:
     warnings = sum(len(d.warnings) for d in docs)
     files = len(docs)
     if errors:
+        sys.stdout.flush()  # the diagnostics (stdout) come before the count (stderr)
         print(f"{errors} error{'s' if errors != 1 else ''}, {warnings} warning{'s' if warnings != 1 else ''} in {files} file{'s' if files != 1 else ''}", file=sys.stderr)
 
 

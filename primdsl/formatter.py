@@ -368,7 +368,9 @@ def canonical_order(task: ir.Task) -> ir.Task:
     from dataclasses import replace
 
     names = [s.name for s in task.states]
-    rank = {n: i for i, n in enumerate(names)}
+    rank: dict[str, int] = {}
+    for i, n in enumerate(names):
+        rank.setdefault(n, i)  # a state declared twice: its transitions follow the first
     ordered = sorted(task.transitions, key=lambda t: rank.get(t.source, len(names)))
     return replace(task, transitions=tuple(ordered)) if tuple(ordered) != task.transitions else task
 
@@ -423,7 +425,7 @@ def format_task(task: ir.Task, comments: Sequence[Comment] = (), blank_lines: It
     for s in task.states:
         p.blank()
         p.state(s)
-        for t in leaving.get(s.name, []):
+        for t in leaving.pop(s.name, []):  # a state declared twice: after the first
             p.blank()
             p.transition(t)
     for t in task.transitions:

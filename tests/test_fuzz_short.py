@@ -3,7 +3,8 @@
 Generated and mutated task files go through check, fmt, report and compile in-process
 (`fuzz.exercise`): no exception, every diagnostic with a location, formatted text that
 reads back the same, each input under a second. Findings of the bugs already reported
-are told apart (`fuzz.known_bug`) and pinned by the xfail tests at the end.
+are told apart (`fuzz.known_bug`); the tests at the end keep the bugs the fuzzer found
+fixed.
 """
 from __future__ import annotations
 
@@ -93,7 +94,7 @@ def test_the_generator_is_reproducible():
     assert F.gen_task(random.Random(5)) == F.gen_task(random.Random(5))
 
 
-# ---------------------------------------------------------------------- known bugs
+# ------------------------------------------------- bugs the fuzzer found, fixed
 ORDER = '''task order "a transition written before its source state"
 finger f1
 face 1 normal (0, 0, 1)
@@ -116,9 +117,6 @@ state c "press once more" {
 '''
 
 
-@pytest.mark.xfail(reason="front end (formatter): fmt moves 'transition b -> c' after state b, so the IR's "
-                          "transition order changes and `primdsl fmt` refuses a clean file with 'internal error: "
-                          "the formatted text would not read back the same'", strict=False)
 def test_fmt_keeps_transitions_written_before_their_state(tmp_path):
     from primdsl import api
 
@@ -130,9 +128,6 @@ def test_fmt_keeps_transitions_written_before_their_state(tmp_path):
     assert res.refused is None, res.refused
 
 
-@pytest.mark.xfail(reason="front end (syntax.parse): error recovery re-parses the whole file once per syntax "
-                          "error, up to MAX_RECOVERIES = 100 times; towel_picking.prim missing one closing brace "
-                          "takes 2-3 s to check here", strict=False)
 def test_check_of_a_file_missing_one_brace_is_fast():
     from primdsl import api
 
@@ -145,8 +140,6 @@ def test_check_of_a_file_missing_one_brace_is_fast():
     assert doc.errors
 
 
-@pytest.mark.xfail(reason="front end (api.lower_document with a hand): 'H002 ... is not feasible on <hand>' has no "
-                          "location, so `primdsl compile --hand` prints a diagnostic that points nowhere", strict=False)
 def test_compile_on_an_infeasible_hand_points_at_the_task():
     from primdsl import api
 
@@ -168,9 +161,6 @@ state s1 "support" {
 """
 
 
-@pytest.mark.xfail(reason="front end (api._hand_caps): the hand mapping may put a task finger on the palm "
-                          "(report: f3->palm) and HandMapping.profile_finger('palm') raises KeyError, so "
-                          "`primdsl compile --hand` and `primdsl run` stop with an internal error", strict=False)
 def test_compile_on_a_hand_that_maps_a_finger_to_the_palm():
     from primdsl import api
 
@@ -178,3 +168,35 @@ def test_compile_on_a_hand_that_maps_a_finger_to_the_palm():
     assert doc.ok
     api.lower_document(doc, hand=str(ROOT / "hand_profiles" / "utah_mit.toml"))
 
+
+
+DUPLICATE = """task dup "a state declared twice"
+finger f1
+face 1 normal (0, 0, 1)
+
+state a "one" {
+    Press1(f1)
+}
+
+transition a -> b
+
+state b "two" {
+    Press1(f1)
+}
+
+state a "again" {
+    Press1(f1)
+}
+"""
+
+
+def test_fmt_of_a_state_declared_twice_prints_its_transitions_once(tmp_path):
+    from primdsl import api
+
+    doc = api.loads(DUPLICATE, "dup.prim")
+    assert [d.code for d in doc.errors] == ["D001"]
+    path = tmp_path / "dup.prim"
+    path.write_text(DUPLICATE, encoding="utf-8")
+    res = api.format_file(path)
+    assert res.refused is None, res.refused
+    assert path.read_text(encoding="utf-8").count("transition a -> b") == 1
