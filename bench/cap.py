@@ -31,71 +31,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from primdsl.sim.run import Plan, plan, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import plan, run_trials, wilson  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "bench"))
+from replay import overhead  # noqa: E402
 
 TASK = ROOT / "tasks" / "childproof_cap.prim"
 UTAH = ROOT / "hand_profiles" / "utah_mit.toml"
-
-
-def overhead(p: Plan, seed: int) -> dict[str, float]:
-    """Wall of the interpreted episode vs mj_step inside it vs a bare replay of its ctrl."""
-    import mujoco
-    import numpy as np
-
-    from primdsl.runtime.interpreter import run_program
-    from primdsl.sim.backend import MujocoBackend
-    from primdsl.sim.scenes import kit
-
-    k = kit(p.scene.name)
-
-    def backend() -> MujocoBackend:
-        return MujocoBackend(k.make_scene(seed), k.make_hand(p.spec), seed, time_physics=True)
-
-    be = backend()
-    r = run_program(p.program, be, wall_limit=120.0)
-    timed = {"wall": r.wall, "physics": be.physics_wall, "ticks": r.ticks}
-    # the same episode again, recording what each physics step used: ctrl, and the
-    # actuator gains whenever the controller switched a mode (recorded right before mj_step)
-    rec_be = backend()
-    ctrls: list[np.ndarray] = []
-    gains: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    rm, rscene = rec_be.model, rec_be.scene
-    last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy()]
-    orig_before = rscene.before_step
-
-    def recording_before(m, d) -> None:
-        if not (np.array_equal(m.actuator_gainprm, last[0]) and np.array_equal(m.actuator_biasprm, last[1])):
-            last[0], last[1] = m.actuator_gainprm.copy(), m.actuator_biasprm.copy()
-            gains[len(ctrls)] = (last[0], last[1])
-        ctrls.append(d.ctrl.copy())
-        orig_before(m, d)
-
-    rscene.before_step = recording_before  # type: ignore[method-assign]
-    r2 = run_program(p.program, rec_be, wall_limit=120.0)
-    assert r2.ticks == r.ticks and r2.failure == r.failure, "the episode is not deterministic"
-    end = rec_be.data.qpos.copy()
-    # bare replay: per physics step the recorded ctrl (and gain switches), the scene's
-    # mechanism, mj_step
-    bare = backend()
-    bare.start()
-    m, d, scene = bare.model, bare.data, bare.scene
-    before, after, mj_step = scene.before_step, scene.after_step, mujoco.mj_step
-    t0 = time.perf_counter()
-    for i, c in enumerate(ctrls):
-        g = gains.get(i)
-        if g is not None:
-            m.actuator_gainprm[:] = g[0]
-            m.actuator_biasprm[:] = g[1]
-        d.ctrl[:] = c
-        before(m, d)
-        mj_step(m, d)
-        after(m, d)
-    replay = time.perf_counter() - t0
-    drift = float(np.max(np.abs(d.qpos - end)))
-    return {"seed": seed, "ticks": timed["ticks"], "run_wall": timed["wall"], "mj_step_in_run": timed["physics"],
-            "replay_wall": replay, "replay_drift": drift,
-            "in_run": timed["wall"] / timed["physics"], "replay": timed["wall"] / replay,
-            "tick_us": (timed["wall"] - replay) / timed["ticks"] * 1e6}
 
 
 def measure(trials: int = 200, seed: int = 0, overhead_seeds: int = 10, hand: Path = UTAH,

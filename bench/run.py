@@ -12,9 +12,12 @@ Measures, each as a ratio of two timings taken in this run on this machine:
   continuation, no positions, no IR) of the same corpus, ``tasks/*.prim`` (best of rounds);
 * ``sim_overhead_ratio_cap`` / ``sim_overhead_ratio_towel``: wall of the interpreted episode
   over a bare mj_step replay of its recorded controls (`bench/cap.py`'s and
-  `bench/towel.py`'s ``overhead``), summed over a few seeds (towel: fig6_minimal);
+  `bench/towel.py`'s ``overhead``: `bench/replay.py`), summed over a few seeds (towel:
+  fig6_minimal);
 * ``jobs_speedup``: trials per second of a cap sweep with ``jobs=2`` over ``jobs=1`` (the
-  same seeds; the fork server already running, as after the first sweep of a process);
+  same seeds; the fork server already running, as after the first sweep of a process;
+  the median of interleaved pairs), with what bounds it: how much slower a trial runs
+  while two run at once, and how busy the sweep keeps its workers;
 * ``success``: per task, hand and fault profile (``none`` and ``default``): trials,
   successes, rate, 95 % Wilson interval, failure classes, and the failures that are not
   classified (`primdsl.sim.run.Summary.unclassified`). Cells run with two jobs.
@@ -27,7 +30,6 @@ work on it.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import statistics
@@ -39,19 +41,13 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
 
 from primdsl.sim.run import plan, run_trials, wilson  # noqa: E402
 
 TASKS = {"childproof_cap": ROOT / "tasks" / "childproof_cap.prim", "towel_picking": ROOT / "tasks" / "towel_picking.prim"}
 HANDS = {"childproof_cap": ["utah_mit"], "towel_picking": ["fig6_minimal", "yaskawa_4f"]}
 PROFILES = ["none", "default"]
-
-
-def _bench_module(name: str) -> Any:
-    spec = importlib.util.spec_from_file_location(f"bench_{name}", ROOT / "bench" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)  # type: ignore[union-attr]
-    return mod
 
 
 def _hand(name: str) -> Path:
@@ -65,13 +61,23 @@ def _load() -> list[float]:
         return []
 
 
-def _median_wall(cmd: list[str], reps: int) -> float:
-    walls = []
+def _env() -> dict[str, str]:
+    """This environment without PYTHONDONTWRITEBYTECODE: with it, every new process
+    compiles primdsl's modules again, which is not what a user's check costs."""
+    return {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
+def _walls(cmds: list[list[str]], reps: int) -> list[list[float]]:
+    """Wall seconds of each command, `reps` times, interleaved (a b a b ...), so that a
+    change of the machine's load falls on both alike."""
+    env = _env()
+    walls: list[list[float]] = [[] for _ in cmds]
     for _ in range(reps):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, cwd=ROOT, check=False, capture_output=True)
-        walls.append(time.perf_counter() - t0)
-    return statistics.median(walls)
+        for k, cmd in enumerate(cmds):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, cwd=ROOT, check=False, capture_output=True, env=env)
+            walls[k].append(time.perf_counter() - t0)
+    return walls
 
 
 def check_latency(reps: int) -> dict[str, Any]:
@@ -79,8 +85,9 @@ def check_latency(reps: int) -> dict[str, Any]:
     check = [str(exe)] if exe.exists() else [sys.executable, "-m", "primdsl"]
     check += ["check", "tasks/towel_picking.prim"]
     base = [sys.executable, "-c", "import lark, pydantic"]
-    _median_wall(check, 1)  # warm the file cache and lark's grammar cache
-    c, b = _median_wall(check, reps), _median_wall(base, reps)
+    _walls([check, base], 1)  # warm the file cache and the bytecode caches
+    wc, wb = _walls([check, base], reps)
+    c, b = statistics.median(wc), statistics.median(wb)
     return {"check_s": round(c, 4), "import_lark_pydantic_s": round(b, 4), "ratio": round(c / b, 3), "reps": reps}
 
 
@@ -120,37 +127,62 @@ def frontend(rounds: int) -> dict[str, Any]:
 
 
 def sim_overhead(task: str, hand: str, seeds: list[int]) -> dict[str, Any]:
+    from replay import overhead
+
     p = plan(TASKS[task], _hand(hand))
     if p.problem is not None:
         return {"error": p.message}
-    mod = _bench_module("towel" if task == "towel_picking" and (ROOT / "bench" / "towel.py").exists() else "cap")
-    ov = [mod.overhead(p, s) for s in seeds]
+    ov = [overhead(p, s) for s in seeds]
     run, rep = sum(o["run_wall"] for o in ov), sum(o["replay_wall"] for o in ov)
+    ticks = sum(o["ticks"] for o in ov)
     return {"task": task, "hand": hand, "seeds": seeds, "run_wall_s": round(run, 4), "replay_wall_s": round(rep, 4),
             "ratio": round(run / rep, 3), "in_run_ratio": round(run / sum(o["mj_step_in_run"] for o in ov), 3),
-            "ticks": sum(o["ticks"] for o in ov), "method": f"bench/{mod.__name__.removeprefix('bench_')}.py overhead()"}
+            "ticks": ticks, "mj_step_us_per_tick": round(rep / ticks * 1e6, 2),
+            "controller_us_per_tick": round((run - rep) / ticks * 1e6, 2), "method": "bench/replay.py overhead()"}
 
 
 def jobs_speedup(trials: int, seed: int, rounds: int = 1) -> dict[str, Any]:
-    """Trials per second of the same cap sweep with two jobs and with one, `rounds` pairs
-    run back to back; the best of each (other work on the shared machine only slows a
-    sweep down). The fork server is started first, as after a process's first sweep."""
+    """Trials per second of the same cap sweep with two jobs over one.
+
+    `rounds` pairs of sweeps, back to back, in alternating order (1 2, 2 1, ...); the
+    ratio is the median of the pairs' ratios (a pair shares the machine's load of its
+    minute). Two more figures say where the rest of 2x goes:
+
+    * ``concurrent_slowdown``: the mean wall of a trial while two run at once over its
+      wall alone (the same trials, from the two sweeps): what the machine's two shared
+      cores lose when both are busy (2 / slowdown is the best a sweep can do here);
+    * ``sweep_efficiency``: the trials' summed wall over (jobs x the sweep's elapsed), in
+      the two-job sweep: what the sweep's own work (starting workers, sending trials and
+      results, the last trial running alone) costs.
+
+    The fork server is started first, as after a process's first sweep."""
     from primdsl.sim.sweep import prestart
 
     p = plan(TASKS["childproof_cap"], _hand("utah_mit"))
     prestart()
     run_trials(p, seed, 2, jobs=2)  # the fork server is up and has imported everything
     load0 = _load()
-    t1, t2, same = [], [], True
-    for _ in range(rounds):
-        one = run_trials(p, seed, trials, jobs=1)
-        two = run_trials(p, seed, trials, jobs=2)
+    t1, t2, pairs, slow, eff, same = [], [], [], [], [], True
+    for k in range(rounds):
+        order = (1, 2) if k % 2 == 0 else (2, 1)
+        got = {j: run_trials(p, seed, trials, jobs=j) for j in order}
+        one, two = got[1], got[2]
         t1.append(one.elapsed)
         t2.append(two.elapsed)
-        same &= [r.success for r in one.results] == [r.success for r in two.results]
-    r1, r2 = trials / min(t1), trials / min(t2)
+        pairs.append(one.elapsed / two.elapsed)
+        w1, w2 = sum(r.wall_s for r in one.results), sum(r.wall_s for r in two.results)
+        slow.append(w2 / w1)
+        eff.append(w2 / (2 * two.elapsed))
+        same &= [(r.success, r.failure) for r in one.results] == [(r.success, r.failure) for r in two.results]
+    ratio = statistics.median(pairs)
     return {"trials": trials, "rounds": rounds, "jobs1_s": [round(x, 2) for x in t1], "jobs2_s": [round(x, 2) for x in t2],
-            "jobs1_trials_per_s": round(r1, 3), "jobs2_trials_per_s": round(r2, 3), "ratio": round(r2 / r1, 3),
+            "pair_ratios": [round(x, 3) for x in pairs], "ratio": round(ratio, 3),
+            "best_of_ratio": round(min(t1) / min(t2), 3),
+            "jobs1_trials_per_s": round(trials / statistics.median(t1), 3),
+            "jobs2_trials_per_s": round(trials / statistics.median(t2), 3),
+            "concurrent_slowdown": round(statistics.median(slow), 3),
+            "machine_bound": round(2 / statistics.median(slow), 3),
+            "sweep_efficiency": round(statistics.median(eff), 3),
             "same_outcomes": same, "load_before": load0, "load_after": _load()}
 
 
@@ -173,8 +205,21 @@ def success_cell(task: str, hand: str, profile: str, trials: int, seed: int, job
             "sim_s_per_trial": round(s.mean("sim_s"), 3), "sweep_s": round(s.elapsed, 1), "seeds": [seed, seed + n - 1]}
 
 
+#: how much each measurement does: the full run, --quick, and the smoke test of tests/test_bench.py
+SIZES = {
+    "full": {"check_reps": 15, "frontend_rounds": 40, "cap_seeds": 10, "towel_seeds": 5, "jobs_trials": 40,
+             "jobs_rounds": 5, "cap_trials": 200, "towel_trials": 200},
+    "quick": {"check_reps": 5, "frontend_rounds": 10, "cap_seeds": 2, "towel_seeds": 1, "jobs_trials": 16,
+              "jobs_rounds": 2, "cap_trials": 20, "towel_trials": 6},
+    "smoke": {"check_reps": 1, "frontend_rounds": 1, "cap_seeds": 1, "towel_seeds": 0, "jobs_trials": 2,
+              "jobs_rounds": 1, "cap_trials": 2, "towel_trials": 0},
+}
+
+
 def measure(quick: bool, trials: int | None, towel_trials: int | None, seed: int = 0,
-            progress: bool = True) -> dict[str, Any]:
+            progress: bool = True, size: str | None = None) -> dict[str, Any]:
+    z = SIZES[size or ("quick" if quick else "full")]
+
     def say(msg: str) -> None:
         if progress:
             print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
@@ -183,24 +228,26 @@ def measure(quick: bool, trials: int | None, towel_trials: int | None, seed: int
     out: dict[str, Any] = {"quick": quick, "machine": {"cpus": os.cpu_count(), "load_start": _load()},
                            "date": time.strftime("%Y-%m-%d %H:%M")}
     say("check latency")
-    cl = check_latency(5 if quick else 15)
+    cl = check_latency(z["check_reps"])
     say("front end vs bare lark")
-    fe = frontend(10 if quick else 40)
+    fe = frontend(z["frontend_rounds"])
     say("controller overhead (cap)")
-    oc = sim_overhead("childproof_cap", "utah_mit", [0, 1] if quick else list(range(10)))
+    oc = sim_overhead("childproof_cap", "utah_mit", list(range(z["cap_seeds"])))
     say("controller overhead (towel)")
-    ot = sim_overhead("towel_picking", "fig6_minimal", [0] if quick else list(range(5)))
+    ot = sim_overhead("towel_picking", "fig6_minimal", list(range(z["towel_seeds"]))) if z["towel_seeds"] else {}
     say("2 jobs against 1")
-    js = jobs_speedup(16 if quick else 40, 1000, 1 if quick else 3)
+    js = jobs_speedup(z["jobs_trials"], 1000, z["jobs_rounds"])
     out.update({"check_latency_ratio": cl["ratio"], "frontend_ratio": fe["ratio"],
                 "sim_overhead_ratio_towel": ot.get("ratio"), "sim_overhead_ratio_cap": oc.get("ratio"),
                 "jobs_speedup": js["ratio"], "success": {}})
-    n_cap = trials or (20 if quick else 200)
-    n_towel = towel_trials or trials or (6 if quick else 200)
+    n_cap = trials or z["cap_trials"]
+    n_towel = towel_trials or trials or z["towel_trials"]
     for task, hands in HANDS.items():
         for hand in hands:
             for prof in PROFILES:
                 n = n_cap if task == "childproof_cap" else n_towel
+                if not n:
+                    continue
                 say(f"success: {task} on {hand}, faults {prof}, {n} trials")
                 cell = success_cell(task, hand, prof, n, seed, jobs=2)
                 out["success"].setdefault(task, {}).setdefault(hand, {})[prof] = cell
@@ -236,12 +283,14 @@ def markdown(m: dict[str, Any]) -> str:
         f"| `frontend_ratio` | {m['frontend_ratio']:.2f} | `api.loads` (parse, IR, checks) {1000 * fe['frontend_s']:.1f} ms / "
         f"bare Lark LALR parse {1000 * fe['bare_lark_s']:.1f} ms, {fe['files']} task files ({fe['bytes']} bytes), best of {fe['rounds']} |",
         f"| `sim_overhead_ratio_cap` | {_r(m['sim_overhead_ratio_cap'])} | interpreted episode / bare mj_step replay, "
-        f"childproof_cap on utah_mit, seeds {_seeds(oc)} (in-run mj_step timer: {_r(oc.get('in_run_ratio'))}) |",
+        f"childproof_cap on utah_mit, seeds {_seeds(oc)}: {_us(oc)} (in-run mj_step timer: {_r(oc.get('in_run_ratio'))}) |",
         f"| `sim_overhead_ratio_towel` | {_r(m['sim_overhead_ratio_towel'])} | the same, towel_picking on fig6_minimal, "
-        f"seeds {_seeds(ot)} (in-run: {_r(ot.get('in_run_ratio'))}) |",
-        f"| `jobs_speedup` | {m['jobs_speedup']:.2f} | {js['trials']} cap trials: {js['jobs2_trials_per_s']:.2f} trials/s "
-        f"with 2 jobs / {js['jobs1_trials_per_s']:.2f} with 1, best of {js['rounds']} (sweeps of {js['jobs2_s']} s and "
-        f"{js['jobs1_s']} s; load {js['load_before']} before, {js['load_after']} after; same outcomes: {js['same_outcomes']}) |",
+        f"seeds {_seeds(ot)}: {_us(ot)} (in-run: {_r(ot.get('in_run_ratio'))}) |",
+        f"| `jobs_speedup` | {m['jobs_speedup']:.2f} | {js['trials']} cap trials with 2 jobs / with 1, median of "
+        f"{js['rounds']} pairs {js['pair_ratios']} (sweeps of {js['jobs2_s']} s and {js['jobs1_s']} s; best of each: "
+        f"{js['best_of_ratio']:.2f}; same outcomes: {js['same_outcomes']}). A trial runs {js['concurrent_slowdown']:.2f}x "
+        f"as long while two run at once as alone, so this machine allows at most {js['machine_bound']:.2f}; the sweep "
+        f"keeps its workers busy {_pct(js['sweep_efficiency'])} of the time |",
         "",
         "## Success (95 % Wilson intervals)",
         "",
@@ -265,6 +314,13 @@ def markdown(m: dict[str, Any]) -> str:
 
 def _r(x: Any) -> str:
     return f"{x:.2f}" if isinstance(x, (int, float)) else "n/a"
+
+
+def _us(o: dict[str, Any]) -> str:
+    if "mj_step_us_per_tick" not in o:
+        return "n/a"
+    return (f"{o['mj_step_us_per_tick']:.1f} us of physics and {o['controller_us_per_tick']:.1f} us of "
+            f"controller per 1 ms tick, {o['ticks']} ticks")
 
 
 def _seeds(o: dict[str, Any]) -> str:

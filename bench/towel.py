@@ -33,78 +33,31 @@ import statistics
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from primdsl.sim.run import Plan, TrialResult, plan, run_trials, wilson  # noqa: E402
 
+sys.path.insert(0, str(ROOT / "bench"))
+import replay  # noqa: E402
+
 TASK = ROOT / "tasks" / "towel_picking.prim"
 HANDS = {"fig6_minimal": ROOT / "hand_profiles" / "fig6_minimal.toml",
          "yaskawa_4f": ROOT / "hand_profiles" / "yaskawa_4f.toml"}
 
 
-def _backend(p: Plan, seed: int):
-    from primdsl.sim.backend import MujocoBackend
-    from primdsl.sim.scenes import kit
-
-    k = kit(p.scene.name)
-    return MujocoBackend(k.make_scene(seed), k.make_hand(p.spec), seed, time_physics=True)
-
-
-def overhead(p: Plan, seed: int) -> dict[str, float]:
-    """One episode timed, recorded, replayed bare; and once more instrumented."""
-    import mujoco
-    import numpy as np
-
-    from primdsl.runtime.interpreter import run_program
-
-    be = _backend(p, seed)
-    r = run_program(p.program, be, wall_limit=120.0)
-    run_wall, physics, ticks = r.wall, be.physics_wall, r.ticks
-    # the same episode, recording per physics step the ctrl and (when switched) the gains
-    rec = _backend(p, seed)
-    ctrls: list[np.ndarray] = []
-    gains: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    rm = rec.model
-    last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy()]
-    before = rec.scene.before_step
-
-    def recording(m, d) -> None:
-        if not (np.array_equal(m.actuator_gainprm, last[0]) and np.array_equal(m.actuator_biasprm, last[1])):
-            last[0], last[1] = m.actuator_gainprm.copy(), m.actuator_biasprm.copy()
-            gains[len(ctrls)] = (last[0], last[1])
-        ctrls.append(d.ctrl.copy())
-        before(m, d)
-
-    rec.scene.before_step = recording  # type: ignore[method-assign]
-    r2 = run_program(p.program, rec, wall_limit=120.0)
-    assert r2.ticks == ticks and r2.failure == r.failure, "the episode is not deterministic"
-    end = rec.data.qpos.copy()
-    bare = _backend(p, seed)
-    bare.start()
-    m, d, step = bare.model, bare.data, mujoco.mj_step
-    t0 = time.perf_counter()
-    for i, c in enumerate(ctrls):
-        g = gains.get(i)
-        if g is not None:
-            m.actuator_gainprm[:] = g[0]
-            m.actuator_biasprm[:] = g[1]
-        d.ctrl[:] = c
-        step(m, d)
-    replay = time.perf_counter() - t0
-    drift = float(np.max(np.abs(d.qpos - end)))
-    split = breakdown(p, seed)
-    return {"seed": seed, "ticks": ticks, "success": r.success, "run_wall": run_wall, "mj_step_in_run": physics,
-            "replay_wall": replay, "replay_drift": drift, "in_run": run_wall / physics, "replay": run_wall / replay,
-            **split}
+def overhead(p: Plan, seed: int) -> dict[str, Any]:
+    """`replay.overhead` of one episode, with `breakdown`'s split per tick."""
+    return {**replay.overhead(p, seed), **breakdown(p, seed)}
 
 
 def breakdown(p: Plan, seed: int) -> dict[str, float]:
     """Per tick: mj_step, backend, interpreter (us), from an instrumented episode."""
     from primdsl.runtime.interpreter import run_program
 
-    be = _backend(p, seed)
+    be = replay.backend(p, seed)
     acc = [0.0]
     for name in ("step", "force", "position", "command"):
         f = getattr(be, name)

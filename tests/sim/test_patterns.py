@@ -10,7 +10,8 @@ import pytest
 from primdsl.patterns import detect_gaps
 
 _DIR = Path(__file__).parent / "fixtures"
-#: strokes of the scripted sequence (40 mm from below the top, 10 and 20 mm/s)
+#: strokes of the early scripted sequence (40 mm from below the top, 10 and 20 mm/s),
+#: recorded by bench/dev/record_fixtures.py (removed with the scaffolding; see git history)
 FIXTURES = sorted(p for p in _DIR.glob("stroke_*.json") if not p.name.startswith("stroke_task_"))
 #: strokes of the compiled task (tasks/towel_picking.prim, state C), recorded by
 #: bench/dev/towel_strokes.py --save: thin and thick towels on both hands

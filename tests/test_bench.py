@@ -1,0 +1,39 @@
+"""bench/run.py end to end at its smallest size: every measurement runs and the report
+names every key issue 7 asks for (the numbers themselves belong to bench/results.md)."""
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = pytest.mark.sim
+
+
+def _bench_run():
+    spec = importlib.util.spec_from_file_location("bench_run", ROOT / "bench" / "run.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["bench_run"] = mod
+    spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    return mod
+
+
+def test_the_benchmark_suite_runs_and_reports_every_ratio(tmp_path):
+    run = _bench_run()
+    m = run.measure(quick=True, trials=None, towel_trials=None, progress=False, size="smoke")
+    for key in ("check_latency_ratio", "frontend_ratio", "sim_overhead_ratio_cap", "jobs_speedup"):
+        assert isinstance(m[key], float) and m[key] > 0, key
+    assert m["frontend_ratio"] > 1  # the front end does more than the bare parse it contains
+    assert m["details"]["jobs"]["same_outcomes"]
+    cap = m["success"]["childproof_cap"]["utah_mit"]
+    assert set(cap) == {"none", "default"}
+    for cell in cap.values():
+        assert cell["trials"] == 2 and 0 <= cell["successes"] <= 2 and cell["unclassified"] == 0
+        assert cell["ci95"][0] <= cell["rate"] <= cell["ci95"][1]
+    text = run.markdown(m)
+    assert "| `jobs_speedup` |" in text and "| childproof_cap | utah_mit | default |" in text
+    json.dumps(m)
