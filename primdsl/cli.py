@@ -137,7 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("file", metavar="FILE")
     k.add_argument("--emit", choices=("ir", "program", "table"), default="program")
     k.add_argument("--format", choices=("text", "json"), default="json")
-    k.add_argument("--hand", metavar="PROFILE", help="check the program against a hand profile")
+    k.add_argument("--hand", metavar="PROFILE", help="check the program against a hand: a profile (.toml), an MJCF "
+                   "model (.xml) or a shipped profile's name")
     k.set_defaults(func=cmd_compile)
 
     s = sub.add_parser("schema", help="print the JSON Schema of the IR or of programs")

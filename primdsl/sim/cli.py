@@ -40,7 +40,8 @@ def register(sub: Any) -> None:
 
 def add_arguments(r: argparse.ArgumentParser) -> None:
     r.add_argument("file", metavar="FILE", help="a task file")
-    r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml) or MJCF model (.xml)")
+    r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
+                   "or the name of a shipped profile (utah_mit)")
     r.add_argument("--scene", metavar="NAME", help="the scene (default: the one the task file names)")
     r.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
     r.add_argument("--trials", type=int, default=1, metavar="N", help="number of trials (default 1)")

@@ -94,12 +94,12 @@ class HandSpec:
 
 
 def load_hand(path: str | Path) -> HandProfile:
-    """A hand profile from a ``.toml`` profile or a MuJoCo MJCF model (``.xml``: imported
-    with `primdsl.hands.import_mjcf`, which imports mujoco). Raises `ProfileError`."""
-    from primdsl.hands import import_mjcf, load_profile
+    """A hand profile from a ``.toml`` profile, a MuJoCo MJCF model (``.xml``: imported
+    with `primdsl.hands.import_mjcf`, which imports mujoco) or the name of a shipped
+    profile (``utah_mit``), as everywhere else ``--hand`` is taken. Raises `ProfileError`."""
+    from primdsl.analysis.matching import resolve_hand
 
-    p = Path(path)
-    return import_mjcf(p) if p.suffix.lower() == ".xml" else load_profile(p)
+    return resolve_hand(str(path))
 
 
 def hand_mapping(doc: "Document", profile: HandProfile, hand_path: str | Path | None = None) -> Mapping:

@@ -47,6 +47,13 @@ def test_plan_maps_thumb_and_index(cap_plan):
     assert cap_plan.spec.arm_axes == ()  # the Utah/MIT hand had no arm
 
 
+def test_a_shipped_hand_is_taken_by_name(cap_plan):
+    by_name = plan(TASK, "utah_mit")
+    assert by_name.problem is None, by_name.message
+    assert by_name.mapping.mapping == cap_plan.mapping.mapping and by_name.spec == cap_plan.spec
+    assert plan(TASK, "no_such_hand").problem == "hand"
+
+
 def test_seeded_trials_succeed_physically(cap_plan):
     seeds = short_seeds(2)
     for seed in seeds:
