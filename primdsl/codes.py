@@ -73,6 +73,7 @@ CODES: dict[str, str] = {
     "M007": "a grasp's fixed surface that is not one of its fingers",
     "M008": "a parameter defined in terms of itself",
     "M009": "an expression that cannot be computed while running",
+    "M010": "an impedance or a primitive's setting that must be a number when compiling depends on a value sensed while running",
     "K001": "no fixed surface: all fingers of a grasp force-controlled along its line",
     "K002": "no finger of a grasp force-controlled: grip force unregulated (warning)",
     "K003": "a finger axis without exactly one mode",

@@ -175,3 +175,39 @@ state s2 {
     back = program.state("s1->s2.back").fingers["F1"]
     assert back["y"].mode == "p" and back["y"].target is None  # holds where 'release' left it
     assert program.state("s1->s2.release").fingers["F1"]["y"].relative
+
+
+SENSED = HEAD + '''state A "touch" {
+    Support3(env)
+    step down {
+        touch F0 on 3 speed 10 mm/s until force(F0, 3) > 0.1 N
+        sense z0 = position(F0).z
+        timeout 5 s -> lost
+    }
+}
+
+transition A -> B
+
+state B "use what was sensed" {
+    BODY
+    timeout 5 s -> lost
+}
+
+failure lost
+'''
+
+
+@pytest.mark.parametrize("body, where", [
+    ("Press3(F0)\n    spec {\n        F0: z i(stiffness = 1 N / z0, force = 0.5 N)\n    }", "1 N / z0"),
+    ("Press3(F0)\n    set Press3 {\n        settle = z0 / (1 mm/s)\n    }", "z0 / (1 mm/s)"),
+    ("Search3(F0)\n    set Search3 {\n        damping = (1, 1, 1) N*s / z0\n        direction = +x\n    }", "(1, 1, 1) N*s / z0"),
+])
+def test_values_the_compiler_needs_as_numbers_cannot_be_sensed(body, where):
+    """M010, at the value: a setting or an impedance written in terms of a sensed value
+    (no silent default, no crash)."""
+    text = SENSED.replace("BODY", body)
+    doc = api.loads(text)
+    m010 = [d for d in doc.diagnostics if d.code == "M010"]
+    assert len(m010) == 1, doc.render()
+    line = text.split("\n")[m010[0].span.line - 1]
+    assert line[m010[0].span.col - 1:].startswith(where)

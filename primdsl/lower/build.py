@@ -121,8 +121,15 @@ class _Builder:
                     vals = {a.name: a.value for a in ax.params}
 
                     def num(n: str) -> float | None:
-                        v = self.folder.fold(vals[n]) if n in vals else None
-                        return v if isinstance(v, float) else None
+                        if n not in vals:
+                            return None
+                        v = self.folder.fold(vals[n])
+                        if not isinstance(v, float):
+                            self.sink.error("M010", f"'{n}' of {row.finger}'s {ax.axis} axis must be known when the "
+                                            "program is compiled; it depends on a value sensed while running",
+                                            vals[n].span or ax.span, help="use numbers, parameters and arithmetic on them")
+                            return None
+                        return v
 
                     prog = P.AxisProgram(mode="i", stiffness=num("stiffness") or 0.0, damping=num("damping") or 0.0,
                                          mass=num("mass") or 0.0,

@@ -85,9 +85,13 @@ class ParamValues:
     """The parameters of one primitive action in one state, lowered, in override order:
     library default < declared default < task `set` < state `set`."""
 
-    def __init__(self, prim: PrimitiveDef, action: ir.PrimitiveAction, state: ir.State | None, task: ir.Task, low: Lowerer) -> None:
+    def __init__(self, prim: PrimitiveDef, action: ir.PrimitiveAction, state: ir.State | None, task: ir.Task, low: Lowerer,
+                 sink: Sink | None = None) -> None:
         self.prim = prim
         self.low = low
+        self.sink = sink
+        self.action = action
+        self._reported: set[str] = set()
         raw: dict[str, object] = {}
         for spec in prim.lowers.params:
             raw[spec.name] = ("si", spec.default)
@@ -128,8 +132,28 @@ class ParamValues:
         return None
 
     def const(self, name: str, default: float = 0.0) -> float:
+        """A parameter the compiler needs as a number; one written in terms of a value
+        sensed while running is an error (M010), reported once, and `default` stands in."""
         v = self.get(name)
-        return v.value if isinstance(v, P.Const) else default
+        if isinstance(v, P.Const):
+            return v.value
+        if v is not None:
+            self.unknown(name)
+        return default
+
+    def unknown(self, name: str) -> None:
+        """Report (once) that `name` must be known when the program is compiled."""
+        if self.sink is None or name in self._reported:
+            return
+        self._reported.add(name)
+        self.sink.error("M010", f"{self.action}: '{name}' must be known when the program is compiled; "
+                        "it depends on a value sensed while running", self.span(name) or self.action.span,
+                        help="use numbers, parameters and arithmetic on them")
+
+    def span(self, name: str):
+        """Where the value of `name` was written (None: the library's default)."""
+        kind, value = self.raw.get(name, ("si", None))  # type: ignore[misc]
+        return getattr(value, "span", None) if kind == "ir" else None
 
 
 def _hold(source: str, span) -> P.AxisProgram:
@@ -155,7 +179,7 @@ def _face_of(a: ir.PrimitiveAction, i: int) -> str:
 def lower_action(a: ir.PrimitiveAction, state: ir.State | None, scope: Scope, low: Lowerer, sink: Sink,
                  last_face: dict[str, str]) -> Lowered:
     prim = scope.primitives[a.primitive]
-    pv = ParamValues(prim, a, state, scope.task, low)
+    pv = ParamValues(prim, a, state, scope.task, low, sink)
     out = Lowered()
     label, text = a.label, str(a)
     fingers = [(i, x) for i, x in enumerate(a.actors) if x != ENV]
@@ -220,6 +244,11 @@ def lower_action(a: ir.PrimitiveAction, state: ir.State | None, scope: Scope, lo
             sink.error("M004", f"{text}: the stroke direction {d} is the face's normal; a search strokes along the face", a.span)
             return out
         k, damp, mass = pv.get("stiffness"), pv.get("damping"), pv.get("mass")
+        unknown = [n for n, v in (("stiffness", k), ("damping", damp), ("mass", mass)) if not isinstance(v, tuple)]
+        for n in unknown:
+            pv.unknown(n)
+        if unknown:
+            return out
         force = pv.get("force")
         speed = pv.get("speed")
         stroke = pv.get("stroke")
