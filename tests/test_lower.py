@@ -211,3 +211,13 @@ def test_values_the_compiler_needs_as_numbers_cannot_be_sensed(body, where):
     assert len(m010) == 1, doc.render()
     line = text.split("\n")[m010[0].span.line - 1]
     assert line[m010[0].span.col - 1:].startswith(where)
+
+
+def test_a_search_impedance_parameter_needs_three_items():
+    """U005 where the parameter is used (found by the fuzzer: an IndexError before)."""
+    text = SENSED.replace("failure lost\n", "failure lost\nparam m2 = (0.002, 0.002) g\n").replace(
+        "BODY", "Search3(F0)\n    set Search3 {\n        mass = m2\n        direction = +x\n    }")
+    doc = api.loads(text)
+    u005 = [d for d in doc.diagnostics if d.code == "U005"]
+    assert len(u005) == 1 and "'mass'" in u005[0].message, doc.render()
+    assert text.split("\n")[u005[0].span.line - 1].strip() == "mass = m2"

@@ -247,7 +247,10 @@ def lower_action(a: ir.PrimitiveAction, state: ir.State | None, scope: Scope, lo
         unknown = [n for n, v in (("stiffness", k), ("damping", damp), ("mass", mass)) if not isinstance(v, tuple)]
         for n in unknown:
             pv.unknown(n)
-        if unknown:
+        short = [(n, v) for n, v in (("stiffness", k), ("damping", damp), ("mass", mass)) if isinstance(v, tuple) and len(v) != 3]
+        for n, v in short:  # a parameter's vector: a literal of the wrong length is caught where it is written
+            sink.error("U005", f"{text}: '{n}' has one value per axis: 3 items, not {len(v)}", pv.span(n) or a.span)
+        if unknown or short:
             return out
         force = pv.get("force")
         speed = pv.get("speed")
