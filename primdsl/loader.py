@@ -62,7 +62,7 @@ def _stdlib(name: str) -> tuple[str, str] | None:
         res = resources.files("primdsl.stdlib").joinpath(name + ".prim")
         if res.is_file():
             return f"<primdsl>/{name}.prim", res.read_text(encoding="utf-8")
-    except (ModuleNotFoundError, FileNotFoundError):
+    except (ModuleNotFoundError, OSError, ValueError):  # ValueError: a NUL in the name
         pass
     return None
 
@@ -80,8 +80,8 @@ def _resolve(imp: ir.Import, importer: str) -> tuple[str, str] | str:
         return str(path), path.read_text(encoding="utf-8")
     except FileNotFoundError:
         return f"cannot import '{name}': no library of that name and no file {path}"
-    except (OSError, UnicodeDecodeError) as exc:
-        return f"cannot import '{name}': {exc}"
+    except (OSError, UnicodeDecodeError, ValueError) as exc:  # ValueError: a NUL in the name
+        return f"cannot import {name!r}: {exc}"
 
 
 def _load_imports(task: ir.Task, path: str, doc: Document, chain: tuple[str, ...]) -> list[ir.Task]:

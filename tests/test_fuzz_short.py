@@ -200,3 +200,11 @@ def test_fmt_of_a_state_declared_twice_prints_its_transitions_once(tmp_path):
     res = api.format_file(path)
     assert res.refused is None, res.refused
     assert path.read_text(encoding="utf-8").count("transition a -> b") == 1
+
+
+def test_an_import_with_a_nul_byte_is_a_diagnostic():
+    from primdsl import api
+
+    doc = api.loads('import "\x00"\ntask t\n', "nul.prim")
+    l001 = [d for d in doc.diagnostics if d.code == "L001"]
+    assert l001 and l001[0].span is not None and "null" in l001[0].message
