@@ -65,7 +65,10 @@ def expr(e: ir.Expr, prec: int = 0) -> str:
     if k == "call":
         return f"{e.func}({', '.join(expr(a) for a in e.args)})"
     if k == "attr":
-        return f"{expr(e.base, 4)}.{e.name}"
+        base = expr(e.base, 4)
+        if e.base.kind == "number":  # '0.x' would read as 0 with the unit x
+            base = f"({base})"
+        return f"{base}.{e.name}"
     if k == "neg":
         inner = expr(e.operand, 3)
         # '-z' would read as the direction -z

@@ -208,3 +208,16 @@ def test_an_import_with_a_nul_byte_is_a_diagnostic():
     doc = api.loads('import "\x00"\ntask t\n', "nul.prim")
     l001 = [d for d in doc.diagnostics if d.code == "L001"]
     assert l001 and l001[0].span is not None and "null" in l001[0].message
+
+
+def test_fmt_keeps_a_component_of_a_number_apart_from_a_unit(tmp_path):
+    """`0..x` (the x of the number 0.) printed as `0.x` read back as 0 with the unit x."""
+    from primdsl import api
+
+    text = ('task t\nfinger f2\nface 1 normal (0, 0, 1)\nparam r2 = 4 mm\n'
+            'state A {\n    Support1(env)\n    step wait {\n        hold f2 until elapsed >= 0..x + r2\n    }\n}\n')
+    path = tmp_path / "component.prim"
+    path.write_text(text, encoding="utf-8")
+    res = api.format_file(path)
+    assert res.refused is None, res.refused
+    assert "(0).x" in path.read_text(encoding="utf-8")
