@@ -16,7 +16,7 @@ CODES: dict[str, str] = {
     "P006": "the faces of an action written both as digits and in brackets",
     "P007": "a hybrid spec cell with a bad axis or mode, or 'at' with other than start/end",
     "P008": "a whole number expected (alternative, loop bound, face id)",
-    "P009": "a reserved word used as a name",
+    "P009": "a reserved word or a unit used as a name",
     "P010": "a point without three coordinates",
     "P011": "a bracket not closed",
     "S001": "the file has no 'task' statement",

@@ -232,6 +232,9 @@ def _syntax_diagnostic(src: Source, exc: UnexpectedInput) -> Diagnostic:
     if lit is not None and lit.isalpha() and "NAME" in expected:
         return error("P009", f"'{lit}' is a reserved word of the language and cannot be used as a name here", span,
                      help=f"choose another name, e.g. {lit}_1 or my_{lit}")
+    if tok.type == "UNIT" and "NAME" in expected:
+        return error("P009", f"'{tok.value}' is a unit and cannot be used as a name here", span,
+                     help=f"choose another name, e.g. {tok.value}_1 or my_{tok.value}")
     if tok.type == "NAME" and keywords:
         hint = did_you_mean(tok.value, keywords)
         if hint:
