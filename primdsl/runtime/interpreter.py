@@ -272,6 +272,7 @@ class Interpreter:
         self.exits = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "exit"]
         self.done = self.compile_cond(st.done)
         self.acts = [_Search(self, a) if a.kind == "search" else _Insert(self, a) for a in st.activities]
+        self._refresh_active()  # after the activities: an insertion's dithered axis moves
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
         self.deadline = self.t + (st.timeout if st.timeout is not None else (2 * longest + 2.0 if longest is not None else DEFAULT_TIMEOUT))
@@ -289,7 +290,6 @@ class Interpreter:
                 self._setup_axis(self.axes[(HAND, a)], hand.get(a), hp[AXIS_INDEX[a]])
         for (f, a), ax in self.axes.items():
             ax.riding = self.hand_moving and f != HAND
-        self._refresh_active()
         self._send_all = True
         self._hand_off = [0.0, 0.0, 0.0]
         self._hand_vel = [0.0, 0.0, 0.0]
@@ -300,12 +300,9 @@ class Interpreter:
         self._active = [
             (f, i, a, ax) for f in self.fingers for i, a in enumerate(AXES)
             for ax in (self.axes[(f, a)],)
-            if ax.mode != "f" and (not ax.arrived or ax.vel or ax.riding or (f, a) in offsets or self._dithered(f, a))
+            if ax.mode != "f" and (not ax.arrived or ax.vel or ax.riding or (f, a) in offsets)
         ]
         self._hand_active = self.has_hand and any(not self.axes[(HAND, a)].arrived or self.axes[(HAND, a)].vel for a in AXES)
-
-    def _dithered(self, f: str, a: str) -> bool:
-        return any(act.finger == f and act.axis == a and act.kind == "insert" for act in self.cur.activities)
 
     def _setup_axis(self, ax: _Axis, prog: P.AxisProgram | None, measured: float) -> None:
         prog = prog or P.AxisProgram(mode="p")

@@ -3,11 +3,8 @@
 Three steps, each one function:
 
 * `hand_mapping(doc, profile)`: which hand finger realises which task finger, or why the
-  hand cannot do the task. This is the ONE place that asks the hand analysis; it uses
-  ``primdsl.api.hand_mapping`` (or ``primdsl.analysis.hand_mapping``) when that exists and
-  otherwise derives the mapping itself, the obvious way: the task's requirements
-  (`primdsl.analysis.requirements.requirements`) checked on the profile by
-  `primdsl.analysis.feasibility.feasibility` with the hand frame taken as the task frame.
+  hand cannot do the task: `primdsl.analysis.hand_mapping`'s answer (the hand frame is
+  taken as the task frame), in the form the simulation needs.
 * `hand_spec(profile, mapping)`: per task finger what the profile gives it (`MappedFinger`:
   axes, force sensing, force limit, friction); the profile's other fingers are listed
   as unused.
@@ -58,8 +55,6 @@ class Mapping:
     mapping: dict[str, str] | None
     unmet: list[str] = field(default_factory=list)
     suggestions: list[str] = field(default_factory=list)
-    fixed: list[str] = field(default_factory=list)  # task fingers the analysis lets be fixed
-    source: str = "derived"  # "api" when primdsl's own hand_mapping answered
 
     @property
     def feasible(self) -> bool:
@@ -102,45 +97,17 @@ def load_hand(path: str | Path) -> HandProfile:
     return resolve_hand(str(path))
 
 
-def hand_mapping(doc: "Document", profile: HandProfile, hand_path: str | Path | None = None) -> Mapping:
-    """Task finger -> hand finger for a checked document, or the unmet requirements.
+def hand_mapping(doc: "Document", profile: HandProfile) -> Mapping:
+    """Task finger -> hand finger for a checked document, or the unmet requirements and
+    what would make the hand fit (`primdsl.analysis.hand_mapping`)."""
+    from primdsl.analysis.matching import hand_mapping as analyse
 
-    The swap point for the lead's ``hand_mapping(doc, hand_path)``: when primdsl offers it
-    (and `hand_path` is given) its answer is used; until then the mapping is derived here
-    with the analysis' requirements and feasibility search.
-    """
-    api_fn = _api_hand_mapping()
-    if api_fn is not None and hand_path is not None:
-        res = api_fn(doc, str(hand_path))
-        unmet = list(getattr(res, "unmet", []) or [])
-        diags = list(getattr(res, "diagnostics", []) or [])
-        unmet += [getattr(d, "message", str(d)) for d in diags if getattr(d, "is_error", True)]
-        mapping = res.mapping if not diags else None
-        return Mapping(res.hand, getattr(res, "profile", profile) or profile, dict(mapping) if mapping else None,
-                       unmet, list(getattr(res, "suggestions", []) or []), source="api")
-    from primdsl.analysis.feasibility import feasibility
-    from primdsl.analysis.requirements import requirements
-
-    req = requirements(doc)
-    f = feasibility(req, profile, None)
-    return Mapping(profile.name, profile, dict(f.mapping) if f.mapping else None, list(f.unmet),
-                   list(f.suggestions), list(f.fixed))
-
-
-def _api_hand_mapping():
-    """primdsl's own hand_mapping, once it exists (None until then)."""
-    try:
-        from primdsl import api
-    except ImportError:  # pragma: no cover
-        return None
-    fn = getattr(api, "hand_mapping", None)
-    if fn is None:
-        try:
-            from primdsl import analysis
-        except ImportError:  # pragma: no cover
-            return None
-        fn = getattr(analysis, "hand_mapping", None)
-    return fn
+    res = analyse(doc, profile)
+    diags = list(res.diagnostics or ())
+    unmet = list(res.unmet) + [d.message for d in diags if d.is_error]
+    mapping = dict(res.mapping) if res.mapping and not diags else None
+    suggestions = list(res.feasibility.suggestions) if res.feasibility is not None else []
+    return Mapping(res.hand or profile.name, res.profile or profile, mapping, unmet, suggestions)
 
 
 def finger_axes(finger: Finger) -> tuple[Axis, ...]:

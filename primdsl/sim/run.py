@@ -112,7 +112,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     except Exception as exc:  # ProfileError, and OSError from MJCF import
         p.problem, p.message = "hand", str(exc)
         return p
-    p.mapping = hand_mapping(doc, profile, hand)
+    p.mapping = hand_mapping(doc, profile)
     if not p.mapping.feasible:
         p.problem = "infeasible"
         p.message = f"{p.task} is not feasible on {p.mapping.hand}"
@@ -127,7 +127,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
 
         p.problem, p.message = "scene", f"unknown scene {name!r}; known: {', '.join(names())}"
         return p
-    program, diags = _lower(doc, hand, p.mapping)
+    program, diags = api.lower_document(doc, hand=str(hand))  # checked against the hand too
     p.diagnostics = list(diags)
     if program is None:
         p.problem, p.message = "program", f"{doc.path} does not compile"
@@ -135,15 +135,6 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     p.program = program
     p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers))
     return p
-
-
-def _lower(doc: "Document", hand: str | Path, mapping: Mapping):
-    """The program, checked against the hand when primdsl's hand mapping exists."""
-    from primdsl import api
-
-    if mapping.source == "api":
-        return api.lower_document(doc, hand=str(hand))
-    return api.lower_document(doc)
 
 
 # ---------------------------------------------------------------------- a trial
