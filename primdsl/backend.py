@@ -6,6 +6,12 @@ interpreter (`primdsl.interpreter`) is the only caller; it runs at the backend's
 period, sends one `AxisCommand` per finger axis whenever a setpoint changes (at most once
 per period), and decides every guard from `force()` and `position()` alone.
 
+Ramps: a backend whose class sets ``follows_ramps = True`` moves a p or i setpoint on its
+own, at the command's `velocity` from its `position`, until its `goal` (see `AxisCommand`);
+the interpreter then sends a command only when a trajectory starts, ends or changes
+course (a few per state). A backend without the attribute holds what it is sent, and the
+interpreter sends every moving setpoint again each period.
+
 Conventions, fixed for every backend:
 
 * Units are SI: metres, newtons, seconds, kilograms. (Task files speak mm and N; the
@@ -46,6 +52,15 @@ class AxisCommand:
     mode ``"f"``: apply `force` along the axis.
     mode ``"i"``: impedance, ``mass*a + damping*v + stiffness*(x - position) = force - f_contact``:
     the finger complies around `position` while pushing with the reference force `force`.
+
+    In p and i mode, a backend that `follows_ramps` moves the setpoint itself: in the k-th
+    control period after the one the command is sent in it is ``position + k * period *
+    velocity``, until it reaches `goal` (if not None), where it stays with velocity 0;
+    without a goal it moves until the next command on the axis. `velocity` is the
+    setpoint's, so it is also the feed-forward while the setpoint moves. Such a backend
+    also adds ``dither * sin(dither_phase + 2 pi * dither_frequency * k * period)`` to
+    the setpoint in the k-th period (an insertion's up-and-down motion); the interpreter
+    sends the others no dither, it adds the offset to `position` itself.
     """
 
     mode: Mode
@@ -55,6 +70,10 @@ class AxisCommand:
     stiffness: float = 0.0
     damping: float = 0.0
     mass: float = 0.0
+    goal: float | None = None
+    dither: float = 0.0  # m, amplitude
+    dither_frequency: float = 0.0  # Hz
+    dither_phase: float = 0.0  # rad, in the period the command is sent in
 
 
 @dataclass(frozen=True, slots=True)

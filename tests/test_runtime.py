@@ -160,3 +160,46 @@ def test_story_files_are_checked():
 
     with pytest.raises(StoryError):
         load_story(TASKS / "towel_picking.prim")
+
+
+def _traced(program, story, ramps: bool):
+    be = ScriptedBackend(program.fingers, story, control_period=0.001, ramps=ramps)
+    trace: list = []
+    sent = [0]
+    command = be.command
+
+    def counting(finger, axis, cmd):
+        sent[0] += 1
+        command(finger, axis, cmd)
+
+    be.command = counting  # type: ignore[method-assign]
+    step = be.step
+
+    def tracing():  # where the fingertips are after each period: what the guards read next
+        step()
+        trace.append((be.state, *(be.position(f) for f in program.fingers)))
+
+    be.step = tracing  # type: ignore[method-assign]
+    r = run_program(program, be, max_time=600.0)
+    return r, trace, sent[0]
+
+
+@pytest.mark.parametrize("task", ["towel_picking", "childproof_cap"])
+def test_a_backend_that_follows_ramps_gets_the_same_episode_from_fewer_commands(task):
+    """Ramps, goals and dithers moved into the backend: the same transitions at the same
+    ticks and the same fingertip path (perfect tracking), from a fraction of the commands."""
+    from primdsl.runtime import default_story
+
+    program = program_of((TASKS / f"{task}.prim").read_text())
+    story = default_story(program)
+    r0, t0, n0 = _traced(program, story, ramps=False)
+    r1, t1, n1 = _traced(program, story, ramps=True)
+    assert r0.success and r1.success and r0.ticks == r1.ticks
+    assert [(t.source, t.target, t.reason) for t in r0.transitions] == [(t.source, t.target, t.reason) for t in r1.transitions]
+    assert [t.time for t in r0.transitions] == pytest.approx([t.time for t in r1.transitions], abs=1e-9)
+    assert len(t0) == len(t1)
+    worst = max(abs(a - b) for row0, row1 in zip(t0, t1) for p0, p1 in zip(row0[1:], row1[1:]) for a, b in zip(p0, p1))
+    # 20 um: period-by-period setpoints sum rounding errors a ramp does not (1e-15 m), and
+    # the towel's search, smoothing a step-shaped story, moves its gap by 14 um for it
+    assert worst < 2e-5
+    assert n1 * 10 < n0

@@ -67,7 +67,8 @@ class RunResult:
 class _Axis:
     """Run-time state of one commanded axis: the trajectory generator."""
 
-    __slots__ = ("prog", "mode", "start", "goal", "speed", "vel", "delay", "t0", "force", "k", "d", "m", "last", "arrived", "riding")
+    __slots__ = ("prog", "mode", "start", "goal", "speed", "vel", "delay", "t0", "force", "k", "d", "m", "last",
+                 "arrived", "riding", "sent")
 
     def __init__(self) -> None:
         self.prog = None
@@ -80,9 +81,17 @@ class _Axis:
         self.t0 = 0.0
         self.force = 0.0
         self.k = self.d = self.m = 0.0
-        self.last = 0.0  # last commanded position
+        self.last = 0.0  # last commanded position (riding included, an activity's offset not)
         self.arrived = True
         self.riding = True
+        self.sent = None  # (position, velocity, goal, tick) of the last command, as `last` counts it
+
+    def event(self, t: float) -> float:
+        """When this axis' setpoint next changes course (starts or arrives), inf if never."""
+        if self.goal is None or self.arrived or self.speed <= 0:
+            return math.inf
+        t1 = self.t0 + self.delay
+        return t1 if t <= t1 else t1 + abs(self.goal - self.start) / self.speed
 
 
 class Interpreter:
@@ -110,6 +119,9 @@ class Interpreter:
         self.axes = {(f, a): _Axis() for f in [*self.fingers, HAND] for a in AXES}
         self._enter_hook = getattr(backend, "enter_state", None)
         self._stop_hook = getattr(backend, "stop", None)
+        self._ramps = bool(getattr(backend, "follows_ramps", False))
+        self._tick = 0  # control periods stepped
+        self._entry: dict = {}  # (finger, axis) -> its entry in _active
         self.search_log: dict[str, tuple[list[float], list[float]]] = {}
 
     # ------------------------------------------------------------------ readings
@@ -272,12 +284,13 @@ class Interpreter:
         self.exits = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "exit"]
         self.done = self.compile_cond(st.done)
         self.acts = [_Search(self, a) if a.kind == "search" else _Insert(self, a) for a in st.activities]
-        self._refresh_active()  # after the activities: an insertion's dithered axis moves
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
         self.deadline = self.t + (st.timeout if st.timeout is not None else (2 * longest + 2.0 if longest is not None else DEFAULT_TIMEOUT))
 
     def _setup_axes(self, st: P.PState) -> None:
+        for ax in self.axes.values():  # where the backend has got to on a ramp
+            ax.last = self._held(ax)
         for f in self.fingers:
             row = st.fingers.get(f, {})
             for a in AXES:
@@ -295,14 +308,25 @@ class Interpreter:
         self._hand_vel = [0.0, 0.0, 0.0]
 
     def _refresh_active(self) -> None:
-        """The finger axes whose setpoint moves this state (recomputed when one arrives)."""
-        offsets = self._act_offset
-        self._active = [
+        """The axes whose setpoint moves, the hand's first, and when one of them next starts
+        or arrives (recomputed then)."""
+        offsets = self._dither
+        axes = self.axes
+        hand = [(HAND, i, a, ax) for i, a in enumerate(AXES) for ax in (axes[(HAND, a)],)
+                if self.has_hand and (not ax.arrived or ax.vel)]
+        self._active = hand + [
             (f, i, a, ax) for f in self.fingers for i, a in enumerate(AXES)
-            for ax in (self.axes[(f, a)],)
+            for ax in (axes[(f, a)],)
             if ax.mode != "f" and (not ax.arrived or ax.vel or ax.riding or (f, a) in offsets)
         ]
-        self._hand_active = self.has_hand and any(not self.axes[(HAND, a)].arrived or self.axes[(HAND, a)].vel for a in AXES)
+        if not self._active:
+            self._next = math.inf
+        elif self._ramps:
+            t = self.t
+            self._next = min(ax.event(t) for _, _, _, ax in self._active)
+        else:
+            self._next = -math.inf  # the backend holds what it gets: send them every period
+        self._entry = {(e[0], e[2]): e for e in self._active}
 
     def _setup_axis(self, ax: _Axis, prog: P.AxisProgram | None, measured: float) -> None:
         prog = prog or P.AxisProgram(mode="p")
@@ -353,68 +377,102 @@ class Interpreter:
             return ax.start + ax.vel * (t - ax.t0), ax.vel
         return ax.start, 0.0
 
+    def _held(self, ax: _Axis) -> float:
+        """The setpoint the backend held in the last period (riding included)."""
+        s = ax.sent
+        if s is None or not self._ramps:
+            return ax.last
+        x, v, g, n = s
+        k = self._tick - 1 - n
+        if not v or k <= 0:
+            return x
+        y = x + v * k * self.dt
+        return g if g is not None and (y - g) * v >= 0 else y
+
     def _command_all(self) -> None:
-        """Send this period's setpoints: every axis on entering a state, then only the
-        axes whose setpoint moves (trajectories, guarded moves, riding, dither)."""
+        """Send this period's setpoints: every axis on entering a state; then, to a backend
+        that follows ramps, the moving axes when one starts or arrives and an activity's
+        axes every period; to one that does not, the moving axes every period."""
         t = self.t
-        command = self.be.command
-        setpoint = self._setpoint
-        hand_off = self._hand_off
-        hand_vel = self._hand_vel
         if self._send_all:
             self._send_all = False
-            if self.has_hand:
-                for i, a in enumerate(AXES):
-                    ax = self.axes[(HAND, a)]
-                    x, v = setpoint(ax, t)
-                    hand_off[i], hand_vel[i] = x - ax.start, v
-                    ax.last = x
-                    command(HAND, a, AxisCommand("p", position=x, velocity=v))
             for f in self.fingers:
                 for a in AXES:
                     ax = self.axes[(f, a)]
                     if ax.mode == "f":
-                        command(f, a, AxisCommand("f", force=ax.force))
-            active = [(f, i, a, self.axes[(f, a)]) for f in self.fingers for i, a in enumerate(AXES) if self.axes[(f, a)].mode != "f"]
-        else:
-            active = self._active
-            if self._hand_active:
-                for i, a in enumerate(AXES):
-                    ax = self.axes[(HAND, a)]
-                    if not ax.arrived or ax.vel:
-                        x, v = setpoint(ax, t)
-                        hand_off[i], hand_vel[i] = x - ax.start, v
-                        ax.last = x
-                        command(HAND, a, AxisCommand("p", position=x, velocity=v))
-        offsets = self._act_offset
-        arrived_some = False
-        for f, i, a, ax in active:
-            was = ax.arrived
+                        self.be.command(f, a, AxisCommand("f", force=ax.force))
+            every = [(HAND, i, a, self.axes[(HAND, a)]) for i, a in enumerate(AXES)] if self.has_hand else []
+            every += [(f, i, a, self.axes[(f, a)]) for f in self.fingers for i, a in enumerate(AXES)
+                      if self.axes[(f, a)].mode != "f"]
+            self._send(every, t)
+            self._refresh_active()
+        elif t >= self._next:
+            self._send(self._active, t)  # the arriving ones included: they get their goal
+            self._refresh_active()
+        elif self._dirty:  # an activity changed an axis (a paused push, a lift force)
+            if self.hand_moving:
+                self._hand_offsets(t)
+            entry = self._entry
+            self._send([entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], self.axes[key])
+                        for key in self._dirty], t)
+        self._dirty.clear()
+
+    def _hand_offsets(self, t: float) -> None:
+        for i, a in enumerate(AXES):
+            ax = self.axes[(HAND, a)]
+            x, v = self._setpoint(ax, t)
+            self._hand_off[i], self._hand_vel[i] = x - ax.start, v
+
+    def _send(self, entries: list, t: float) -> None:
+        """Command the p/i axes of `entries` (hand axes first: fingers ride on them)."""
+        command = self.be.command
+        setpoint = self._setpoint
+        dithers = self._dither
+        hand_off, hand_vel = self._hand_off, self._hand_vel
+        tick, ramps = self._tick, self._ramps
+        for f, i, a, ax in entries:
             goal = ax.goal
-            if goal is None:  # hold or a guarded move: inline, it is the common case
+            if goal is None:  # hold or a guarded move
                 if ax.vel:
                     v = ax.vel
                     x = ax.start + v * (t - ax.t0)
                 else:
                     x, v = ax.start, 0.0
+                g = None
             else:
                 x, v = setpoint(ax, t)
+                g = goal if v else None
+            if f == HAND:
+                hand_off[i], hand_vel[i] = x - ax.start, v
+                ax.last = x
+                ax.sent = (x, v, g, tick)
+                command(HAND, a, AxisCommand("p", position=x, velocity=v, goal=g))
+                continue
             if ax.riding:
                 x += hand_off[i]
                 v += hand_vel[i]
+                g = None  # the sum changes course when either arrives: sent again then
             ax.last = x
-            extra = offsets.get((f, a))
-            if extra is not None:
+            ax.sent = (x, v, g, tick)
+            dither = dithers.get((f, a))
+            if dither is None:
+                if ax.mode == "p":
+                    command(f, a, AxisCommand("p", position=x, velocity=v, goal=g))
+                else:
+                    command(f, a, AxisCommand("i", position=x, velocity=v, force=ax.force,
+                                              stiffness=ax.k, damping=ax.d, mass=ax.m, goal=g))
+                continue
+            amp, freq, t0 = dither
+            phase = 2 * math.pi * freq * (t - t0)
+            if not ramps:  # the backend holds what it gets: the dither is sent period by period
+                extra = amp * math.sin(phase)
                 x += extra
-            if ax.mode == "p":
-                command(f, a, AxisCommand("p", position=x, velocity=v))
-            else:
-                command(f, a, AxisCommand("i", position=x, velocity=v, force=ax.force,
-                                          stiffness=ax.k, damping=ax.d, mass=ax.m))
-            if ax.arrived and not was:
-                arrived_some = True
-        if arrived_some or (self._hand_active and all(self.axes[(HAND, a)].arrived and not self.axes[(HAND, a)].vel for a in AXES)):
-            self._refresh_active()
+                g = None if g is None else g + extra
+                amp = freq = phase = 0.0
+            command(f, a, AxisCommand(ax.mode, position=x, velocity=v, force=ax.force if ax.mode == "i" else 0.0,
+                                      stiffness=ax.k if ax.mode == "i" else 0.0,
+                                      damping=ax.d if ax.mode == "i" else 0.0, mass=ax.m if ax.mode == "i" else 0.0,
+                                      goal=g, dither=amp, dither_frequency=freq, dither_phase=phase))
 
     def _leave(self, guard: P.PGuard | None, target: str, reason: str, *, sensed: bool = False) -> str:
         """Take an edge: count bounded loops and sense `at end` (unless `sensed` already)."""
@@ -446,7 +504,8 @@ class Interpreter:
         message = ""
         self._pcache: dict = {}
         self._fcache: dict = {}
-        self._act_offset: dict = {}
+        self._dither: dict = {}  # (finger, axis) -> (amplitude, frequency, t0): an insertion's up and down
+        self._dirty: set = set()  # axes to send again this period
         try:
             self.be.start()
             self.t = self.be.time()
@@ -481,6 +540,7 @@ class Interpreter:
                     on_tick(self)
                 be_step()
                 ticks += 1
+                self._tick = ticks
                 if not ticks & 255:
                     if wall_limit is not None and _time.perf_counter() - wall0 > wall_limit:
                         failure, message = "wall_limit", f"the run took more than {wall_limit:g} s of wall time"
@@ -608,7 +668,9 @@ class _Insert:
         self.paused_for = 0.0  # time the push has been held since the last real progress
         self.ref_x = it._pos(act.finger)[self.pi]
         it.results[f"{act.action}.stalled"] = 0.0
-        it._act_offset[self.key] = 0.0
+        it._dither[self.key] = (self.amp, self.freq, self.t0)
+        self.push_key = (act.finger, AXES[self.pi])
+        self.lift_force = 0.0
 
     def tick(self) -> None:
         it = self.it
@@ -619,16 +681,19 @@ class _Insert:
         if paused:
             self.push_ax.t0 += it.dt  # hold the push where it is
             self.paused_for += it.dt
+            it._dirty.add(self.push_key)
         x = it._pos(self.act.finger)[self.pi]
         if abs(x - self.ref_x) >= self.stall_distance or self.push_ax.arrived:
             self.ref_x, self.paused_for = x, 0.0  # real progress: start counting again
         elif self.stall_time > 0 and self.paused_for >= self.stall_time:
             it.results[f"{self.act.action}.stalled"] = 1.0
-        it._act_offset[self.key] = self.amp * math.sin(2 * math.pi * self.freq * (it.t - self.t0))
-        self.normal_ax.force = self.act.sign * self.lift if self.mean > self.wedge else 0.0
+        lift = self.act.sign * self.lift if self.mean > self.wedge else 0.0
+        if lift != self.normal_ax.force:
+            self.normal_ax.force = lift
+            it._dirty.add(self.key)
 
     def finish(self) -> None:
-        self.it._act_offset.pop(self.key, None)
+        self.it._dither.pop(self.key, None)
         self.normal_ax.force = 0.0
 
 

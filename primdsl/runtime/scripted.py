@@ -215,11 +215,17 @@ class ScriptedBackend:
     Search profiles are relative to where the stroke starts: the first position the
     finger has on entering the state is the stroke's origin (so gaps at 12 mm mean
     12 mm up the stroke).
+
+    With ``ramps=True`` it `follows_ramps` (moves ramps and dithers on its own, see
+    `AxisCommand`); otherwise it holds what it is sent.
     """
 
     def __init__(self, fingers: Sequence[str | FingerInfo], story: Story | None = None, *, control_period: float = 0.001,
-                 start: dict[str, tuple[float, float, float]] | None = None, hand: bool = True) -> None:
+                 start: dict[str, tuple[float, float, float]] | None = None, hand: bool = True,
+                 ramps: bool = False) -> None:
         self.control_period = control_period
+        self.follows_ramps = ramps
+        self._ramps: dict[tuple[str, int], list] = {}  # (finger, axis index) -> [x, dx, goal, n, amp, dphase, phase]
         infos = [f if isinstance(f, FingerInfo) else FingerInfo(f) for f in fingers]
         self._info = [i for i in infos if i.name != HAND]
         self._hand = hand
@@ -243,11 +249,26 @@ class ScriptedBackend:
 
     def command(self, finger: str, axis: str, cmd: AxisCommand) -> None:
         self.commands[(finger, axis)] = cmd
+        key = (finger, AXIS_INDEX[axis])
+        self._ramps.pop(key, None)
         if cmd.mode in ("p", "i"):
-            self.pos[finger][AXIS_INDEX[axis]] = cmd.position
+            x = cmd.position
+            if self.follows_ramps and (cmd.velocity or cmd.dither):
+                dt = self.control_period
+                self._ramps[key] = [x, cmd.velocity * dt, cmd.goal if cmd.velocity else None, 0, cmd.dither,
+                                    2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase]
+                x += cmd.dither * math.sin(cmd.dither_phase)
+            self.pos[finger][key[1]] = x
 
     def step(self) -> None:
         self.t += self.control_period
+        for (finger, i), r in self._ramps.items():  # perfect tracking of what moves on its own
+            n = r[3]  # the period just run
+            r[3] = n + 1
+            x = r[0] + r[1] * n
+            if r[2] is not None and (x - r[2]) * r[1] >= 0:
+                x, r[0], r[1] = r[2], r[2], 0.0
+            self.pos[finger][i] = x + r[4] * math.sin(r[6] + r[5] * n)
 
     def time(self) -> float:
         return self.t

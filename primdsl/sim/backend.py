@@ -14,13 +14,15 @@ Realisation rules (what a command does to the rig of `primdsl.sim.rig`):
 * Modes per axis, set by editing the position actuator's gains and the motor's ctrl when a
   command arrives (nothing is recomputed per period):
   ``p``: stiffness `RigGains.*_kp`, damping `*_kv`, target ``position``, feed-forward
-  ``damping * velocity``. The velocity feed-forward lasts for the period the command was
-  sent in and the setpoint is not extrapolated: a ramp is sent period by period, and a
-  setpoint that is not refreshed is held still. ``f``: no stiffness, damping
-  `*_force_damping`, motor = ``force``. ``i``: stiffness K, damping
-  ``max(D, force_damping)``, target ``position``, motor = reference ``force`` +
-  ``D * velocity``. The impedance mass M is not realised: the apparent mass is the rig's
-  (tip mass + armature, or palm + what it carries).
+  ``damping * velocity``. ``f``: no stiffness, damping `*_force_damping`, motor =
+  ``force``. ``i``: stiffness K, damping ``max(D, force_damping)``, target ``position``,
+  motor = reference ``force`` + ``D * velocity``. The impedance mass M is not realised:
+  the apparent mass is the rig's (tip mass + armature, or palm + what it carries).
+* Ramps (`follows_ramps`): a p or i command with a velocity moves its target by
+  ``velocity * control_period`` a period, from the period after the command, until it
+  reaches the command's goal (then the velocity feed-forward is taken off) or the next
+  command on the channel; a dither adds its sine to the target. Both are advanced in
+  `step`, before the physics.
 * A *fixed* finger (no axes of its own) is moved by the arm: its p/i target minus its home
   offset becomes the palm target, its f command a palm force. The moving fingers' forces
   are taken up by the arm (see the rig), so a fixed finger applies what it is commanded
@@ -42,6 +44,7 @@ Realisation rules (what a command does to the rig of `primdsl.sim.rig`):
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time as _time
@@ -62,6 +65,8 @@ TraceHook = Callable[[dict], None]
 
 class MujocoBackend:
     """A `Backend` on a MuJoCo scene; see the module docstring for the realisation rules."""
+
+    follows_ramps = True
 
     def __init__(self, scene: Scene, hand: SimHand, seed: int, noise: float | None = None,
                  control_period: float = 0.001, *, gains: RigGains = RigGains(),
@@ -150,7 +155,9 @@ class MujocoBackend:
         self._mode = [_P] * nc
         self._K = list(self._kp0)
         self._D = list(self._kv0)
-        self._vel_ff: dict[int, float] = {}  # channel -> feed-forward force sent this period
+        # channel -> [target, step a period, goal or None, periods since sent, feed-forward,
+        #             dither amplitude, dither phase step a period, dither phase]
+        self._ramps: dict[int, list] = {}
         self._finger_index = {f.name: k for k, f in enumerate(self.hand.fingers)}
         self._sensing = {f.name: f.force_sensing for f in self.hand.fingers}
         self._sensor_adr = {}
@@ -240,32 +247,38 @@ class MujocoBackend:
 
     def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
         mode = cmd.mode
-        ff = self._vel_ff
+        ramps = self._ramps
         if mode == "p":
             code, K, damp = _P, self._kp0[i], self._kv0[i]
-            self._ctrl_pos[i] = cmd.position - base
-            v = damp * cmd.velocity
-            self._ctrl_mot[i] = v
-            if v:
-                ff[i] = v
-            elif i in ff:
-                del ff[i]
+            x = cmd.position - base
+            self._ctrl_pos[i] = x
+            v = cmd.velocity
+            ff = damp * v
+            self._ctrl_mot[i] = ff
         elif mode == "f":
             code, K, damp = _F, 0.0, self._fd[i]
             self._ctrl_mot[i] = cmd.force
-            ff.pop(i, None)
+            v = 0.0
         elif mode == "i":
             code, K, D = _I, float(cmd.stiffness), float(cmd.damping)
             damp = max(D, self._fd[i])
-            self._ctrl_pos[i] = cmd.position - base
-            v = D * cmd.velocity
-            self._ctrl_mot[i] = cmd.force + v
-            if v:
-                ff[i] = v
-            elif i in ff:
-                del ff[i]
+            x = cmd.position - base
+            self._ctrl_pos[i] = x
+            v = cmd.velocity
+            ff = D * v
+            self._ctrl_mot[i] = cmd.force + ff
         else:
             raise ValueError(f"unknown mode {mode!r} (expected p, f or i)")
+        if mode != "f" and (v or cmd.dither):
+            g = cmd.goal
+            dt = self.control_period
+            amp = cmd.dither
+            if amp:
+                self._ctrl_pos[i] = x + amp * math.sin(cmd.dither_phase)
+            ramps[i] = [x, v * dt, None if g is None or not v else g - base, 0, ff,
+                        amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase]
+        elif i in ramps:
+            del ramps[i]
         if code != self._mode[i] or K != self._K[i] or damp != self._D[i]:
             a = self._a0 + i
             self._gain[a, 0] = K
@@ -273,12 +286,59 @@ class MujocoBackend:
             self._bias[a, 2] = -damp
             self._mode[i], self._K[i], self._D[i] = code, K, damp
 
+    def _advance_ramps(self) -> None:
+        ramps, pos = self._ramps, self._ctrl_pos
+        ended = None
+        for i, r in ramps.items():
+            n = r[3]
+            r[3] = n + 1
+            if not n:
+                continue  # the period it was sent in runs at the commanded target
+            dx = r[1]
+            if dx:
+                x = r[0] + dx * n
+                g = r[2]
+                if g is not None and (x - g) * dx >= 0:
+                    x = r[0] = g  # arrived: hold there
+                    r[1] = 0.0
+                    self._ctrl_mot[i] -= r[4]
+                    if not r[5]:
+                        ended = [i] if ended is None else [*ended, i]
+            else:
+                x = r[0]
+            if r[5]:
+                x += r[5] * math.sin(r[7] + r[6] * n)
+            pos[i] = x
+        if ended:
+            for i in ended:
+                del ramps[i]
+
     def step(self) -> None:
         d = self.data
-        ff = self._vel_ff  # the velocity feed-forward sent this period lasts this period
-        if ff:
-            self._vel_ff = {}
-        m, scene, step = self.model, self.scene, mujoco.mj_step
+        if self._ramps:
+            self._advance_ramps()
+        m, scene = self.model, self.scene
+        if self._nsub == 1 and not self._time_physics:
+            scene.before_step(m, d)
+            mujoco.mj_step(m, d)
+            scene.after_step(m, d)
+        else:
+            self._substeps(m, d)
+        self._steps += 1
+        t = d.time
+        if not t > self._last_time:  # MuJoCo resets the state on bad qpos/qvel/qacc
+            raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
+                               "(bad accelerations)", kind="simulation_unstable")
+        self._last_time = t
+        if not self._steps % self._check_every:
+            self._check_speed(t)
+        if self.trace is not None:
+            self.trace(self.tick_record())
+        if self._viewer is not None:
+            self._sync_viewer()
+
+    def _substeps(self, m, d) -> None:
+        scene, step = self.scene, mujoco.mj_step
         for _ in range(self._nsub):
             scene.before_step(m, d)
             if self._time_physics:
@@ -288,29 +348,16 @@ class MujocoBackend:
             else:
                 step(m, d)
             scene.after_step(m, d)
-        if ff:
-            mot = self._ctrl_mot
-            for i, v in ff.items():
-                mot[i] -= v
-        self._steps += 1
-        t = d.time
-        if not t > self._last_time:  # MuJoCo resets the state on bad qpos/qvel/qacc
-            raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
-                               "(bad accelerations)", kind="simulation_unstable")
-        self._last_time = t
-        if self._steps % self._check_every == 0:
-            w = self._warnings  # live counters: bad qpos, qvel, qacc (MuJoCo reset the state)
-            if w[3] or w[4] or w[5]:
-                raise BackendFault(f"MuJoCo found a bad state (NaN, inf or huge) before "
-                                   f"t={t:.4f} s and reset it", kind="simulation_unstable")
-            vmax = float(np.abs(self._qvel).max()) if m.nv else 0.0
-            if not vmax <= self.max_speed:  # also catches NaN
-                raise BackendFault(f"speed {vmax:.3g} m/s or rad/s exceeds {self.max_speed} "
-                                   f"at t={t:.4f} s", kind="simulation_unstable")
-        if self.trace is not None:
-            self.trace(self.tick_record())
-        if self._viewer is not None:
-            self._sync_viewer()
+
+    def _check_speed(self, t: float) -> None:
+        w = self._warnings  # live counters: bad qpos, qvel, qacc (MuJoCo reset the state)
+        if w[3] or w[4] or w[5]:
+            raise BackendFault(f"MuJoCo found a bad state (NaN, inf or huge) before "
+                               f"t={t:.4f} s and reset it", kind="simulation_unstable")
+        vmax = float(np.abs(self._qvel).max()) if self.model.nv else 0.0
+        if not vmax <= self.max_speed:  # also catches NaN
+            raise BackendFault(f"speed {vmax:.3g} m/s or rad/s exceeds {self.max_speed} "
+                               f"at t={t:.4f} s", kind="simulation_unstable")
 
     def _sync_viewer(self) -> None:
         if self._steps % max(1, int(round(1 / 60 / self.control_period))) == 0:

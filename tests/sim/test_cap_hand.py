@@ -39,7 +39,7 @@ def ramp(be, moves, T):
     n = int(round(T / be.control_period))
     for k in range(1, n + 1):
         for (f, ax), (a, b) in moves.items():
-            cmd(be, f, ax, "p", position=a + (b - a) * k / n, velocity=(b - a) / T)
+            cmd(be, f, ax, "p", position=a + (b - a) * k / n, velocity=(b - a) / T if k < n else 0.0)
         be.step()
 
 

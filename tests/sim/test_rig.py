@@ -138,8 +138,9 @@ def test_moving_finger_holds_its_task_position_while_the_palm_moves():
         cmd(b, "f2", a, "p", position=float(v))
     n = 500
     for k in range(1, n + 1):  # palm +30 mm in x and +20 mm in z in 0.5 s
-        cmd(b, HAND, "x", "p", position=0.03 * k / n, velocity=0.06)
-        cmd(b, HAND, "z", "p", position=0.10 + 0.02 * k / n, velocity=0.04)
+        last = k == n  # then hold: a velocity without a goal would move on
+        cmd(b, HAND, "x", "p", position=0.03 * k / n, velocity=0.0 if last else 0.06)
+        cmd(b, HAND, "z", "p", position=0.10 + 0.02 * k / n, velocity=0.0 if last else 0.04)
         b.step()
         assert np.linalg.norm(np.array(b.position("f2")) - p2) < 1e-3
     run(b, 0.2)
@@ -224,3 +225,40 @@ def test_trace_hook_records_each_tick():
     assert rows[-1]["f2"]["m"] == "ppf" and rows[-1]["f1"]["m"] == "ppp"
     assert math.isclose(rows[-1]["t"], 0.01, abs_tol=1e-9)
     assert set(rows[-1]) == {"t", "state", "f1", "f2"}
+
+
+def test_a_ramp_command_moves_its_target_to_the_goal_and_holds_there():
+    """One command with a velocity and a goal: the backend moves the target itself (in the
+    period after the command by one step), stops at the goal, and drops the feed-forward."""
+    b = backend(noise=0.0)
+    z0 = b.position("f2")[2]
+    goal = z0 + 0.004
+    cmd(b, "f2", "z", "p", position=z0, velocity=0.02, goal=goal)  # 4 mm at 20 mm/s: 200 periods
+    i = b._route[("f2", "z")][0]
+    targets = []
+    for _ in range(300):
+        b.step()
+        targets.append(float(b._ctrl_pos[i]))
+    steps = np.diff(targets)
+    assert steps[:150] == pytest.approx(0.02 * b.control_period, abs=1e-12)  # on its own
+    assert max(targets) == pytest.approx(targets[-1]) and targets[-1] - targets[0] == pytest.approx(0.004, abs=1e-9)
+    assert float(b._ctrl_mot[i]) == 0.0  # the velocity feed-forward ends with the ramp
+    run(b, 0.3)
+    assert b.position("f2")[2] == pytest.approx(goal, abs=2e-4)  # the tip got there
+
+
+def test_a_dither_moves_the_target_up_and_down_around_the_setpoint():
+    b = backend(noise=0.0)
+    z0 = b.position("f2")[2]
+    cmd(b, "f2", "z", "p", position=z0, dither=0.002, dither_frequency=5.0, dither_phase=math.pi / 2)
+    i = b._route[("f2", "z")][0]
+    base = float(b._ctrl_pos[i]) - 0.002  # sent at the crest: sin(pi / 2) = 1
+    targets = []
+    for _ in range(400):
+        b.step()
+        targets.append(float(b._ctrl_pos[i]) - base)
+    t = np.arange(400) * b.control_period  # after the k-th step: the target of period k - 1
+    assert targets == pytest.approx(0.002 * np.cos(2 * math.pi * 5.0 * t), abs=1e-12)
+    cmd(b, "f2", "z", "p", position=z0)  # a command without one stops it
+    run(b, 0.05)
+    assert float(b._ctrl_pos[i]) == pytest.approx(base)
