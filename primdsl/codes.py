@@ -19,6 +19,7 @@ CODES: dict[str, str] = {
     "P009": "a reserved word or a unit used as a name",
     "P010": "a point without three coordinates",
     "P011": "a bracket not closed",
+    "P012": "an expression nested too deeply",
     "S001": "the file has no 'task' statement",
     "N001": "unknown primitive",
     "N002": "unknown finger or actor",

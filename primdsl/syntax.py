@@ -33,6 +33,9 @@ ITEM_KEYWORDS = ("use", "set", "spec", "sense", "until", "when", "timeout", "ste
 _CONTINUE_AFTER = frozenset({"or", "and", "not", "/", ",", "->", "+", "-", "*", "=", "(", "["})  # token values
 _OR_NEXT = re.compile(r"(?:[ \t\r\n]|#[^\n]*)*or\b")
 MAX_RECOVERIES = 40
+#: parse-tree levels (an operator of an expression is one): deeper is P012, not a crash of
+#: the recursive walks of the builder and the passes
+MAX_DEPTH = 120
 
 
 @record(kw_only=False)
@@ -415,10 +418,36 @@ def parse(source: Source) -> ParseResult:
                 exc = exc2
     if tree is None:
         return ParseResult(source, None, diags, comments)
-    builder = _Builder(source)
-    task = builder.transform(tree)
-    diags.extend(builder.diagnostics)
+    task = None
+    lines = None
+    for _ in range(MAX_RECOVERIES):
+        builder = _Builder(source)
+        try:
+            task = builder.transform(tree)
+            diags.extend(builder.diagnostics)
+            break
+        except _TooDeep as exc:
+            span = builder._span(exc.tree.meta)
+            diags.append(error("P012", f"this expression is nested more than {MAX_DEPTH} levels deep",
+                               span, help="split it: give parts of it names with 'param'"))
+            if span is None:
+                break
+            lines = lines or text.split("\n")  # drop the statement and read the rest again
+            depths = _line_depths("\n".join(lines))
+            a, _ = _region_to_blank(lines, depths, span.line)
+            top, end = _statement_of(lines, depths, a)
+            _blank(lines, top, max(end, span.line))
+            try:
+                tree = _lark_parse("\n".join(lines))
+            except UnexpectedInput:
+                break
     return ParseResult(source, task, diags, comments)
+
+
+class _TooDeep(Exception):
+    def __init__(self, tree: Tree) -> None:
+        super().__init__("too deep")
+        self.tree = tree
 
 
 def parse_state_arg(source: Source) -> tuple[ir.State | None, list[Diagnostic]]:
@@ -477,8 +506,11 @@ class _Builder:
         self.file = source.path
         self.diagnostics: list[Diagnostic] = []
 
-    def transform(self, tree: Tree):
-        children = [self.transform(c) if isinstance(c, Tree) else c for c in tree.children]
+    def transform(self, tree: Tree, depth: int = 0):
+        if depth > MAX_DEPTH:
+            raise _TooDeep(tree)
+        depth += 1
+        children = [self.transform(c, depth) if isinstance(c, Tree) else c for c in tree.children]
         return getattr(self, tree.data)(tree.meta, children)
 
     # helpers

@@ -91,3 +91,40 @@ def test_every_paper_expression_is_clean_under_check():
     for expr in PAPER:
         doc = api.check_states([f"S: {expr}"])
         assert doc.ok, doc.render()
+
+
+def _chain(n: int) -> str:
+    terms = " + ".join(["1 N"] * n)
+    return f'''task deep
+finger f1
+face 1 "top" normal (0, 0, 1)
+param p = {terms}
+state A {{
+    Press1(f1)
+    when force(f1).z > {terms} -> B
+}}
+state B {{
+    Pres1(f1)
+}}
+'''
+
+
+def test_an_expression_nested_too_deeply_is_p012_and_the_rest_of_the_file_is_checked():
+    """A chain of 3,000 additions used to end the check in a RecursionError; now each deep
+    expression is one error at its start, and the file's other errors are still found."""
+    doc = api.loads(_chain(3000), "deep.prim")
+    found = sorted((d.code, d.span.line, d.span.col) for d in doc.diagnostics if d.is_error)
+    assert found == [("N001", 10, 5), ("P012", 4, 11), ("P012", 7, 24)]
+
+
+def test_an_expression_just_under_the_depth_limit_goes_through_every_pass():
+    from primdsl.formatter import format_task
+    from primdsl.syntax import MAX_DEPTH
+
+    text = _chain(MAX_DEPTH - 8).replace("Pres1(f1)", "Press1(f1)")
+    doc = api.loads(text, "deep.prim")
+    assert not [d for d in doc.diagnostics if d.code == "P012"]
+    program, diags = api.lower_document(doc)
+    assert program is not None, api.render(diags)
+    again = api.loads(format_task(doc.task), "deep.prim")
+    assert again.task == doc.task or format_task(again.task) == format_task(doc.task)

@@ -207,15 +207,25 @@ class Interpreter:
         if func == "force_on":
             who, n = args[0], e.normal or (0.0, 0.0, 0.0)
             nx, ny, nz = n
+            force = self._force
+            along = [i for i, c in enumerate(n) if c]
+            if len(along) == 1:  # a face normal along an axis: one component
+                i0, c0 = along[0], n[along[0]]
+                return lambda: force(who)[i0] * c0
 
             def on() -> float:
-                f = self._force(who)
+                f = force(who)
                 return f[0] * nx + f[1] * ny + f[2] * nz
 
             return on
         if func == "contact":
-            who = args[0]
-            return lambda: 1.0 if math.sqrt(sum(x * x for x in self._force(who))) > CONTACT_FORCE else 0.0
+            who, force, limit = args[0], self._force, CONTACT_FORCE * CONTACT_FORCE
+
+            def contact() -> float:
+                fx, fy, fz = force(who)
+                return 1.0 if fx * fx + fy * fy + fz * fz > limit else 0.0
+
+            return contact
         if func in ("distance", "width"):
             a, b = args[0], args[1]
             less = (self.tip.get(a, 0.0) + self.tip.get(b, 0.0)) if func == "width" else 0.0
@@ -237,19 +247,35 @@ class Interpreter:
             return lambda: not f()
         if k == "all":
             fs = [self.compile_cond(x) for x in c.items]
+            if len(fs) == 2:
+                f0, f1 = fs
+                return lambda: f0() and f1()
             return lambda: all(f() for f in fs)
         if k == "any":
             fs = [self.compile_cond(x) for x in c.items]
+            if len(fs) == 2:
+                f0, f1 = fs
+                return lambda: f0() or f1()
             return lambda: any(f() for f in fs)
         if k == "arrived":
             # evaluated after the state's axes are set up: only those still on their way count
             keys = [(f, a) for f in (c.fingers or [*self.fingers, HAND]) for a in AXES]
             moving = [ax for ax in (self.axes[key] for key in keys) if not ax.arrived]
+            if len(moving) == 1:
+                ax0 = moving[0]
+                return lambda: ax0.arrived
             return lambda: all(ax.arrived for ax in moving)
         if k == "compare":
-            a, b = self.compile(c.left), self.compile(c.right)
-            test = _COMPARE[c.op]
-            raw = lambda: test(a(), b())  # noqa: E731
+            a = self.compile(c.left)
+            if c.right.kind == "const":  # the common case: a reading against a number
+                raw = _AGAINST[c.op](a, c.right.value)
+            else:
+                b = self.compile(c.right)
+                test = _COMPARE[c.op]
+                raw = lambda: test(a(), b())  # noqa: E731
+        elif c.expr.kind == "result":
+            key, results = f"{c.expr.action}.{c.expr.name}", self.results
+            raw = lambda: results.get(key, 0.0) > 0.5  # noqa: E731
         else:
             e = self.compile(c.expr)
             raw = lambda: e() > 0.5  # noqa: E731
@@ -714,6 +740,12 @@ def _div(a: float, b: float) -> float:
 _COMPARE = {
     ">": lambda a, b: a > b, ">=": lambda a, b: a >= b, "<": lambda a, b: a < b,
     "<=": lambda a, b: a <= b, "==": lambda a, b: a == b, "!=": lambda a, b: a != b,
+}
+#: op -> (reading, number) -> the test of the reading against the number
+_AGAINST: dict[str, Callable[[Callable[[], float], float], Callable[[], bool]]] = {
+    ">": lambda a, v: lambda: a() > v, ">=": lambda a, v: lambda: a() >= v,
+    "<": lambda a, v: lambda: a() < v, "<=": lambda a, v: lambda: a() <= v,
+    "==": lambda a, v: lambda: a() == v, "!=": lambda a, v: lambda: a() != v,
 }
 
 
