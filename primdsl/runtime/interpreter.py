@@ -441,7 +441,8 @@ class Interpreter:
             entry = self._entry
             self._send([entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], self.axes[key])
                         for key in self._dirty], t)
-        self._dirty.clear()
+        if self._dirty:
+            self._dirty.clear()
 
     def _hand_offsets(self, t: float) -> None:
         for i, a in enumerate(AXES):
@@ -561,7 +562,8 @@ class Interpreter:
                     self._finish_activities()
                     self.enter(nxt)
                     nxt = self._decide(fresh=True)
-                command_all()
+                if self._send_all or self.t >= self._next or self._dirty:
+                    command_all()
                 if on_tick is not None:
                     on_tick(self)
                 be_step()
@@ -630,6 +632,7 @@ class _Search:
         self.inward = math.copysign(1.0, act.sign) if act.sign else 1.0
         p = act.params
         self.end_force, self.end_distance = p.get("end_force", 0.0), p.get("end_distance", 0.0)
+        self.contact_force = 2 * self.end_force  # over it the finger is on the face
         self.seen_contact = False
         self.low_since: float | None = None
         self.done = False
@@ -639,19 +642,19 @@ class _Search:
         self.into = 1.0 if (it.compile(st.force)() if st.force is not None else 1.0) >= 0 else -1.0
 
     def tick(self) -> None:
-        it = self.it
-        pos = it._pos(self.act.finger)[self.si]
-        fn = it._force(self.act.finger)[self.ni] * self.into
+        finger = self.act.finger
+        pos = self.it._pos(finger)[self.si]
+        fn = self.it._force(finger)[self.ni] * self.into
         self.stroke.append(pos)
         self.force.append(fn)
-        if fn > 2 * self.end_force:
+        if fn > self.contact_force:
             self.seen_contact = True
             self.low_since = None
-        elif self.seen_contact and self.end_distance > 0 and fn < self.end_force:
+        elif self.seen_contact and fn < self.end_force and self.end_distance > 0:
             if self.low_since is None:
                 self.low_since = pos
             elif abs(pos - self.low_since) >= self.end_distance:
-                it.results[f"{self.act.action}.ended"] = 1.0
+                self.it.results[f"{self.act.action}.ended"] = 1.0
 
     def finish(self) -> None:
         if self.done:

@@ -108,6 +108,7 @@ class MujocoBackend:
         self.ignored: dict[str, int] = {}
         self.state: str | None = None
         self._t0 = 0.0
+        self._now = 0.0  # seconds since start, as of the last step
         self._steps = 0
         self._noise_block: list = []  # rows of per-finger noise (lists), drawn 1024 steps at a time
         self._noise_base = 0  # step number of the block's first row
@@ -164,6 +165,8 @@ class MujocoBackend:
         for name, sname in self.layout.tip_sensors.items():
             self._sensor_adr[name] = int(m.sensor_adr[m.sensor(sname).id]) + 1  # skip "found"
         self._geom_id = {n: m.geom(g).id for n, g in self.layout.tip_geoms.items()}
+        # a sensing finger -> (address of its force in sensordata, its row in the noise)
+        self._read = {n: (adr, self._finger_index[n]) for n, adr in self._sensor_adr.items() if self._sensing.get(n)}
         self._gain = m.actuator_gainprm
         self._bias = m.actuator_biasprm
         self._ctrl_pos = d.ctrl[a0:a0 + nc]
@@ -214,6 +217,7 @@ class MujocoBackend:
                     self._ctrl_pos[i] = self.park_offset[AXIS_INDEX[axis]]
         self._t0 = float(self.data.time)
         self._last_time = self._t0
+        self._now = 0.0
         self._wall0 = _time.perf_counter()
 
     def command(self, finger: str, axis: str, cmd: AxisCommand) -> None:
@@ -330,6 +334,7 @@ class MujocoBackend:
             raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
                                "(bad accelerations)", kind="simulation_unstable")
         self._last_time = t
+        self._now = t - self._t0
         if not self._steps % self._check_every:
             self._check_speed(t)
         if self.trace is not None:
@@ -371,19 +376,19 @@ class MujocoBackend:
                 _time.sleep(lag)
 
     def time(self) -> float:
-        return float(self.data.time) - self._t0
+        return self._now
 
     def force(self, finger: str) -> Vec3:
-        if not self._sensing.get(finger, False):
+        read = self._read.get(finger)
+        if read is None:
             if finger == HAND or finger in self._sensing:
                 return (0.0, 0.0, 0.0)
             raise ValueError(f"unknown finger {finger!r}")
-        k = self._finger_index[finger]
+        adr, k = read
         row = self._steps - self._noise_base
         if not 0 <= row < len(self._noise_block):  # one draw per finger per step, in blocks
             self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).tolist()
             self._noise_base, row = self._steps, 0
-        adr = self._sensor_adr[finger]
         fx, fy, fz = self._sensordata[adr:adr + 3].tolist()
         nx, ny, nz = self._noise_block[row][k]
         return (fx + nx, fy + ny, fz + nz)
