@@ -92,6 +92,10 @@ def sort_key(d: Diagnostic) -> tuple:
     return (s.file, s.line, s.col, d.code) if s else ("", 0, 0, d.code)
 
 
+#: columns of a source line shown under a diagnostic; a longer line is cut around the caret
+SNIPPET_WIDTH = 120
+
+
 def _snippet(span: Span, source: Source | None) -> list[str]:
     if source is None:
         return []
@@ -105,6 +109,13 @@ def _snippet(span: Span, source: Source | None) -> list[str]:
     else:
         length = max(1, len(text.rstrip()) - start) if span.end_line > span.line else 1
     length = max(1, min(length, max(1, len(text) - start)))
+    if len(text) > SNIPPET_WIDTH:  # a very long line: the part around the caret
+        lo = max(0, min(start - SNIPPET_WIDTH // 3, len(text) - SNIPPET_WIDTH))
+        hi = min(len(text), lo + SNIPPET_WIDTH)
+        head, tail = ("..." if lo else ""), ("..." if hi < len(text) else "")
+        length = max(1, min(length, hi - start))
+        text = head + text[lo:hi] + tail
+        start += len(head) - lo
     # keep tabs so the caret lines up under the source
     pad = "".join("\t" if ch == "\t" else " " for ch in text[:start])
     return [f" {span.line:>{width}} | {text}", f" {'':>{width}} | {pad}{'^' * length}"]

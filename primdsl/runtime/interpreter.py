@@ -2,9 +2,14 @@
 
 Each control period: read what the guards need from the backend (`force`, `position`),
 leave the state if a watch guard fires, its timeout runs out, or it is done (then its
-exits are tried in order); send the setpoints of the current state (trajectories are
-generated here, so a backend only tracks setpoints); step the backend. Guards are
-decided from backend readings only; the interpreter never reaches around the protocol.
+exits are tried in order); send the setpoints that changed; step the backend. Guards
+are decided from backend readings only; the interpreter never reaches around the protocol.
+
+Trajectories are generated here. To a backend that `follows_ramps` a moving axis is sent
+once as a ramp (position, velocity, goal; an insertion's dither as amplitude, frequency
+and phase), and again only when its course changes: it starts after a delay, it or the
+hand it rides on arrives, an activity pauses it or changes its force. A backend that
+does not gets every moving setpoint each period. Both see the same trajectory.
 
 Run-time semantics of a state:
 * p axes start from where the axis was commanded (or measured, coming from f mode) and
