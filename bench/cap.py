@@ -72,7 +72,7 @@ def measure(trials: int = 200, seed: int = 0, overhead_seeds: int = 10, hand: Pa
                       "n_threaded": len(thr), "n_free": len(fre)},
         "lift_tests_per_trial": {"mean": statistics.mean(cycles), "max": max(cycles)},
         "sim_overhead_ratio_cap": tot("run_wall") / tot("replay_wall") if ov else math.nan,
-        "overhead": {"seeds": overhead_seeds, "in_run_ratio": tot("run_wall") / tot("mj_step_in_run") if ov else math.nan,
+        "overhead": {"seeds": overhead_seeds, "in_run_ratio": tot("timed_wall") / tot("mj_step_in_run") if ov else math.nan,
                      "replay_ratio": tot("run_wall") / tot("replay_wall") if ov else math.nan,
                      "tick_us": (tot("run_wall") - tot("replay_wall")) / tot("ticks") * 1e6 if ov else math.nan,
                      "mj_step_us": tot("replay_wall") / tot("ticks") * 1e6 if ov else math.nan,

@@ -1,18 +1,21 @@
 """The controller's overhead over bare physics, for one episode of a compiled task.
 
-`overhead(p, seed)` runs the episode three times on fresh backends of the same seed:
+`overhead(p, seed)` records the episode once, then times it `reps` times each way,
+interleaved (run, replay, run, replay, ...), each on a fresh backend of the same seed:
 
-1. timed: `run_program` on a backend that also times its mj_step calls;
-2. recorded: the same episode, recording before every physics step the ctrl vector and,
-   whenever the controller switched a mode, the actuator gains (the episode must repeat
-   exactly: same ticks, same outcome);
-3. replayed: the recorded ctrl and gain switches fed to mj_step with the scene's own
-   per-step hooks (the cap's lock and thread mechanism, the towel scene's tracking for
-   its verdict) and nothing else: what the physics costs without the controller.
+* recorded: `run_program` on a backend that records before every physics step the ctrl
+  vector and, whenever the controller switched a mode, the actuator gains;
+* timed inside: `run_program` on a backend that times its mj_step calls (``in_run``);
+* run: `run_program` again (the episode must repeat exactly: same ticks, same outcome);
+* replay: the recorded ctrl and gain switches fed to mj_step with the scene's own
+  per-step hooks (the cap's lock and thread mechanism, the towel scene's tracking for
+  its verdict) and nothing else: what the physics costs without the controller.
 
-``replay`` = wall of 1 / wall of 3 is the overhead ratio of `bench/run.py`; ``in_run``
-divides by the mj_step time measured inside run 1 instead (the timer's own cost inflates
-it). ``replay_drift`` is how far the replay's final qpos is from the recorded run's.
+``replay`` = best run wall / best replay wall is the overhead ratio of `bench/run.py`:
+the best of a few interleaved repeats, because a shared machine only ever adds time.
+``in_run`` divides a run's wall by the mj_step time measured inside it instead (the
+timer's own cost inflates it). ``replay_drift`` is how far the replay's final qpos is
+from the recorded run's.
 """
 from __future__ import annotations
 
@@ -22,27 +25,24 @@ from typing import Any
 from primdsl.sim.run import Plan
 
 
-def backend(p: Plan, seed: int):
-    """A fresh MuJoCo backend of the plan's scene and hand, timing its mj_step calls."""
+def backend(p: Plan, seed: int, time_physics: bool = False):
+    """A fresh MuJoCo backend of the plan's scene and hand (optionally timing mj_step)."""
     from primdsl.sim.backend import MujocoBackend
     from primdsl.sim.scenes import kit
 
     k = kit(p.scene.name)
-    return MujocoBackend(k.make_scene(seed), k.make_hand(p.spec), seed, time_physics=True)
+    return MujocoBackend(k.make_scene(seed), k.make_hand(p.spec), seed, time_physics=time_physics)
 
 
-def overhead(p: Plan, seed: int) -> dict[str, Any]:
-    """Wall of the interpreted episode vs mj_step inside it vs a bare replay of its ctrl."""
-    import mujoco
+def record(p: Plan, seed: int):
+    """Run the episode once, recording the ctrl before every step and the gain switches."""
     import numpy as np
 
     from primdsl.runtime.interpreter import run_program
 
-    be = backend(p, seed)
-    r = run_program(p.program, be, wall_limit=120.0)
     rec = backend(p, seed)
-    ctrls: list[np.ndarray] = []
-    gains: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    ctrls: list = []
+    gains: dict = {}
     rm, rscene = rec.model, rec.scene
     last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy()]
     orig_before = rscene.before_step
@@ -55,9 +55,14 @@ def overhead(p: Plan, seed: int) -> dict[str, Any]:
         orig_before(m, d)
 
     rscene.before_step = recording_before  # type: ignore[method-assign]
-    r2 = run_program(p.program, rec, wall_limit=120.0)
-    assert r2.ticks == r.ticks and r2.failure == r.failure, "the episode is not deterministic"
-    end = rec.data.qpos.copy()
+    r = run_program(p.program, rec, wall_limit=120.0)
+    return r, rec, ctrls, gains
+
+
+def replay(p: Plan, seed: int, ctrls: list, gains: dict):
+    """mj_step over the recorded ctrl with the scene's hooks: (wall seconds, final qpos)."""
+    import mujoco
+
     bare = backend(p, seed)
     bare.start()
     m, d, scene = bare.model, bare.data, bare.scene
@@ -72,9 +77,29 @@ def overhead(p: Plan, seed: int) -> dict[str, Any]:
         before(m, d)
         mj_step(m, d)
         after(m, d)
-    replay = time.perf_counter() - t0
-    return {"seed": seed, "ticks": r.ticks, "success": r.success, "run_wall": r.wall,
-            "mj_step_in_run": be.physics_wall, "replay_wall": replay,
-            "replay_drift": float(np.max(np.abs(d.qpos - end))),
-            "in_run": r.wall / be.physics_wall, "replay": r.wall / replay,
-            "tick_us": (r.wall - replay) / r.ticks * 1e6}
+    return time.perf_counter() - t0, d.qpos.copy()
+
+
+def overhead(p: Plan, seed: int, reps: int = 3) -> dict[str, Any]:
+    """Best wall of the interpreted episode vs best wall of a bare replay of its ctrl."""
+    import numpy as np
+
+    from primdsl.runtime.interpreter import run_program
+
+    rec_r, rec, ctrls, gains = record(p, seed)
+    inside = backend(p, seed, time_physics=True)
+    timed = run_program(p.program, inside, wall_limit=120.0)
+    runs, replays = [], []
+    drift = 0.0
+    for _ in range(max(1, reps)):
+        r = run_program(p.program, backend(p, seed), wall_limit=120.0)
+        assert r.ticks == rec_r.ticks and r.failure == rec_r.failure, "the episode is not deterministic"
+        runs.append(r.wall)
+        wall, qpos = replay(p, seed, ctrls, gains)
+        replays.append(wall)
+        drift = max(drift, float(np.max(np.abs(qpos - rec.data.qpos))))
+    run, rep = min(runs), min(replays)
+    return {"seed": seed, "ticks": rec_r.ticks, "success": rec_r.success, "run_wall": run,
+            "timed_wall": timed.wall, "mj_step_in_run": inside.physics_wall, "replay_wall": rep, "replay_drift": drift,
+            "in_run": timed.wall / inside.physics_wall, "replay": run / rep,
+            "tick_us": (run - rep) / rec_r.ticks * 1e6, "runs": runs, "replays": replays}

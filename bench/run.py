@@ -12,8 +12,8 @@ Measures, each as a ratio of two timings taken in this run on this machine:
   continuation, no positions, no IR) of the same corpus, ``tasks/*.prim`` (best of rounds);
 * ``sim_overhead_ratio_cap`` / ``sim_overhead_ratio_towel``: wall of the interpreted episode
   over a bare mj_step replay of its recorded controls (`bench/cap.py`'s and
-  `bench/towel.py`'s ``overhead``: `bench/replay.py`), summed over a few seeds (towel:
-  fig6_minimal);
+  `bench/towel.py`'s ``overhead``: `bench/replay.py`; per seed the best of three
+  interleaved run/replay pairs), summed over a few seeds (towel: fig6_minimal);
 * ``jobs_speedup``: trials per second of a cap sweep with ``jobs=2`` over ``jobs=1`` (the
   same seeds; the fork server already running, as after the first sweep of a process;
   the median of interleaved pairs), with what bounds it: how much slower a trial runs
@@ -136,9 +136,9 @@ def sim_overhead(task: str, hand: str, seeds: list[int]) -> dict[str, Any]:
     run, rep = sum(o["run_wall"] for o in ov), sum(o["replay_wall"] for o in ov)
     ticks = sum(o["ticks"] for o in ov)
     return {"task": task, "hand": hand, "seeds": seeds, "run_wall_s": round(run, 4), "replay_wall_s": round(rep, 4),
-            "ratio": round(run / rep, 3), "in_run_ratio": round(run / sum(o["mj_step_in_run"] for o in ov), 3),
+            "ratio": round(run / rep, 3), "in_run_ratio": round(sum(o["timed_wall"] for o in ov) / sum(o["mj_step_in_run"] for o in ov), 3),
             "ticks": ticks, "mj_step_us_per_tick": round(rep / ticks * 1e6, 2),
-            "controller_us_per_tick": round((run - rep) / ticks * 1e6, 2), "method": "bench/replay.py overhead()"}
+            "controller_us_per_tick": round((run - rep) / ticks * 1e6, 2), "method": "bench/replay.py overhead(): best of 3 interleaved run/replay pairs per seed"}
 
 
 def jobs_speedup(trials: int, seed: int, rounds: int = 1) -> dict[str, Any]:
@@ -282,7 +282,7 @@ def markdown(m: dict[str, Any]) -> str:
         f"(medians of {cl['reps']}) |",
         f"| `frontend_ratio` | {m['frontend_ratio']:.2f} | `api.loads` (parse, IR, checks) {1000 * fe['frontend_s']:.1f} ms / "
         f"bare Lark LALR parse {1000 * fe['bare_lark_s']:.1f} ms, {fe['files']} task files ({fe['bytes']} bytes), best of {fe['rounds']} |",
-        f"| `sim_overhead_ratio_cap` | {_r(m['sim_overhead_ratio_cap'])} | interpreted episode / bare mj_step replay, "
+        f"| `sim_overhead_ratio_cap` | {_r(m['sim_overhead_ratio_cap'])} | interpreted episode / bare mj_step replay (best of 3 interleaved pairs per seed), "
         f"childproof_cap on utah_mit, seeds {_seeds(oc)}: {_us(oc)} (in-run mj_step timer: {_r(oc.get('in_run_ratio'))}) |",
         f"| `sim_overhead_ratio_towel` | {_r(m['sim_overhead_ratio_towel'])} | the same, towel_picking on fig6_minimal, "
         f"seeds {_seeds(ot)}: {_us(ot)} (in-run: {_r(ot.get('in_run_ratio'))}) |",

@@ -57,7 +57,7 @@ def breakdown(p: Plan, seed: int) -> dict[str, float]:
     """Per tick: mj_step, backend, interpreter (us), from an instrumented episode."""
     from primdsl.runtime.interpreter import run_program
 
-    be = replay.backend(p, seed)
+    be = replay.backend(p, seed, time_physics=True)
     acc = [0.0]
     for name in ("step", "force", "position", "command"):
         f = getattr(be, name)
@@ -122,7 +122,7 @@ def measure(hand: str, trials: int = 200, seed: int = 0, overhead_seeds: int = 5
                     "gap_error_mean_mm": 1e3 * statistics.mean(gaps) if gaps else math.nan,
                     "gap_error_abs_max_mm": 1e3 * max(abs(g) for g in gaps) if gaps else math.nan},
         "overhead": {"seeds": overhead_seeds,
-                     "in_run_ratio": tot("run_wall") / tot("mj_step_in_run") if ov else math.nan,
+                     "in_run_ratio": tot("timed_wall") / tot("mj_step_in_run") if ov else math.nan,
                      "replay_ratio": tot("run_wall") / tot("replay_wall") if ov else math.nan,
                      "tick_us": (tot("run_wall") - tot("replay_wall")) / ticks * 1e6 if ov else math.nan,
                      "mj_step_us": tot("replay_wall") / ticks * 1e6 if ov else math.nan,
