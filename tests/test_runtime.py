@@ -203,3 +203,40 @@ def test_a_backend_that_follows_ramps_gets_the_same_episode_from_fewer_commands(
     # the towel's search, smoothing a step-shaped story, moves its gap by 14 um for it
     assert worst < 2e-5
     assert n1 * 10 < n0
+
+
+@pytest.mark.parametrize("guard, stops_at", [
+    ("contact(f2)", 0.2),              # the default: over 0.1 N, the first reading at 0.2 s
+    ("contact(f2, 0.3 N)", 0.5),       # over 0.3 N: the second
+    ("contact(f2, 2 * 0.25 N)", None),  # over 0.5 N: never (0.4 N at most), the timeout
+])
+def test_contact_fires_over_its_threshold(guard, stops_at):
+    from primdsl.runtime import Reading
+
+    program = program_of(HEAD + f"""failure lost
+state A {{
+    Support1(f1)
+    step probe {{
+        move f2 along +x speed 20 mm/s
+        when {guard} -> found
+        timeout 1 s -> lost
+    }}
+    step found {{
+        hold f2
+    }}
+}}
+""")
+    story = Story(readings=[Reading(state="A.probe", finger="f2", force=(0.2, 0.0, 0.0), after=0.2),
+                            Reading(state="A.probe", finger="f2", force=(0.2, 0.0, 0.0), after=0.5)])
+    r = run_program(program, ScriptedBackend(program.fingers, story, control_period=0.001))
+    left = next(t for t in r.transitions if t.source == "A.probe")
+    if stops_at is None:
+        assert r.failure == "lost" and left.time == pytest.approx(1.0, abs=0.002)
+    else:
+        assert r.success and left.target == "A.found" and left.time == pytest.approx(stops_at, abs=0.002)
+
+
+@pytest.mark.parametrize("arg, code", [("0.3", "U003"), ("3 mm", "U001"), ("0.3 N, 1 N", "A002")])
+def test_contact_threshold_is_a_force(arg, code):
+    doc = api.loads(HEAD + f"state A {{\n    Support1(f1)\n    move f2 along +x speed 20 mm/s until contact(f2, {arg})\n    timeout 1 s -> A\n}}\n")
+    assert code in {d.code for d in doc.diagnostics if d.is_error}, doc.render()

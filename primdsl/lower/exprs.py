@@ -155,6 +155,8 @@ class Lowerer:
             return P.Measure(func="force_on", args=args, normal=self.inward(fid))
         if e.func in ("distance", "width") and len(e.args) == 2:
             args = tuple(a.name for a in e.args if isinstance(a, ir.Ref))
+        if e.func == "contact" and len(e.args) == 2:
+            return P.Measure(func="contact", args=args, threshold=self.expr(e.args[1]))
         return P.Measure(func=e.func, args=args)
 
     def cond(self, c: ir.Cond) -> P.PCond:

@@ -63,6 +63,7 @@ class Measure:
     args: tuple[str, ...] = ()
     normal: tuple[float, float, float] | None = None  # force(f, face): the face's inward normal
     component: str | None = None
+    threshold: "PExpr | None" = None  # contact(f, force): over this force (N); None: CONTACT_FORCE
 
 
 @_node

@@ -32,7 +32,7 @@ def expr(e: P.PExpr | None, dim=U.NONE, signed: bool = False) -> str:
     if k == "result":
         return ("+" if signed else "") + f"{e.action}.{e.name}"
     if k == "measure":
-        args = ", ".join(e.args)
+        args = ", ".join(e.args) + (f", {expr(e.threshold, U.FORCE)}" if e.threshold is not None else "")
         base = f"{e.func}({args})" if e.func != "elapsed" else "elapsed"
         return ("+" if signed else "") + (f"{base}.{e.component}" if e.component else base)
     if e.op == "neg":

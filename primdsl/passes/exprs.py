@@ -37,7 +37,7 @@ PLAIN = Ty("q", U.NONE)
 FUNCTIONS = {
     "position": "who -> vector length: fingertip (or hand) position",
     "force": "finger [, face] -> vector force, or the normal force into the face",
-    "contact": "finger -> condition: the fingertip touches something",
+    "contact": "finger [, force] -> condition: the fingertip touches something (over 0.1 N, or the force given)",
     "distance": "who, who -> length between two fingertips",
     "width": "finger, finger -> free width between two fingertips (distance less the tip radii)",
     "moved": "who -> length moved since the step began",
@@ -249,9 +249,18 @@ class Typer:
                 return Ty("q", U.FORCE) if self.face(e.args[1]) else UNKNOWN
             return Ty("v", U.FORCE)
         if f == "contact":
-            if arity(1, 1) and self.who(e.args[0], hand_ok=False):
-                return BOOL
-            return UNKNOWN
+            if not arity(1, 2) or not self.who(e.args[0], hand_ok=False):
+                return UNKNOWN
+            if n == 2:  # the threshold: a force
+                t = self.expr(e.args[1])
+                if t.kind == "q" and t.dim == U.NONE:
+                    self.sink.error("U003", "this number has no unit; expected a force", e.args[1].span,
+                                    help="write the threshold with its unit, e.g. contact(f1, 0.3 N)")
+                    return UNKNOWN
+                if t.kind != "?" and (t.kind != "q" or t.dim != U.FORCE):
+                    self.sink.error("U001", f"contact()'s threshold is a force, not {t.describe()}", e.args[1].span)
+                    return UNKNOWN
+            return BOOL
         if f in ("distance", "width"):
             if arity(2, 2) and self.who(e.args[0], hand_ok=f == "distance") and self.who(e.args[1], hand_ok=f == "distance"):
                 return Ty("q", U.LENGTH)

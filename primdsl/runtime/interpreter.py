@@ -224,7 +224,12 @@ class Interpreter:
 
             return on
         if func == "contact":
-            who, force, limit = args[0], self._force, CONTACT_FORCE * CONTACT_FORCE
+            who, force = args[0], self._force
+            if e.threshold is not None and e.threshold.kind != "const":  # over a force known only now
+                over = self.compile(e.threshold)
+                return lambda: 1.0 if math.sqrt(sum(x * x for x in force(who))) > over() else 0.0
+            c = CONTACT_FORCE if e.threshold is None else e.threshold.value
+            limit = math.copysign(c * c, c)
 
             def contact() -> float:
                 fx, fy, fz = force(who)

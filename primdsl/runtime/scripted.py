@@ -126,7 +126,8 @@ def _force_for(cond: P.PCond, margin: float = 1.5) -> list[tuple[str, tuple[floa
             out += _force_for(x, margin)
         return out
     if k == "truth" and cond.expr.kind == "measure" and cond.expr.func == "contact":
-        return [(cond.expr.args[0], (0.0, 0.0, 0.5))]
+        over = _const(cond.expr.threshold) if cond.expr.threshold is not None else 0.1
+        return [(cond.expr.args[0], (0.0, 0.0, max(0.5, over * margin, over + 0.2)))]
     if k == "compare":
         left, right = cond.left, cond.right
         if left.kind == "measure" and right.kind == "const" and cond.op in (">", ">="):
