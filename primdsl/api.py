@@ -7,7 +7,6 @@ diagnostics instead of raising for a user's mistake; `Document.raise_for_errors(
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import field
 from .records import record
 from pathlib import Path
@@ -152,6 +151,8 @@ def format_file(path: str | os.PathLike, *, check_only: bool = False) -> FormatR
 
 def _write_atomic(path: Path, text: str) -> None:
     """Write via a temporary file in the same directory and rename over the original."""
+    import tempfile  # here: check and report never write, and it costs 3 ms to import
+
     mode = path.stat().st_mode & 0o7777
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:

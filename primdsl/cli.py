@@ -115,8 +115,30 @@ def cmd_schema(args) -> int:
     return EXIT_OK
 
 
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help formatter, sized without importing shutil (3 ms on every command:
+    argparse builds a formatter for each argument it is given)."""
+
+    def __init__(self, prog: str, **kw) -> None:
+        if kw.get("width") is None:
+            try:
+                columns = int(os.environ.get("COLUMNS", "0")) or os.get_terminal_size(sys.__stdout__.fileno()).columns
+            except (AttributeError, ValueError, OSError):
+                columns = 80
+            kw["width"] = max(columns - 2, 20)
+        super().__init__(prog, **kw)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser (and its subcommands' parsers) with `_Formatter`."""
+
+    def __init__(self, *a, **kw) -> None:
+        kw.setdefault("formatter_class", _Formatter)
+        super().__init__(*a, **kw)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="primdsl", description="Compile and run tasks written in primitive finger actions.")
+    p = _Parser(prog="primdsl", description="Compile and run tasks written in primitive finger actions.")
     p.add_argument("--version", action="version", version=f"primdsl {_version()}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 

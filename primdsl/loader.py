@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import field
 from .records import record
-from importlib import resources
 from pathlib import Path
 
 from . import ir
@@ -59,6 +58,11 @@ class Document:
 
 def _stdlib(name: str) -> tuple[str, str] | None:
     try:
+        path = Path(__file__).resolve().parent / "stdlib" / (name + ".prim")
+        if path.is_file():
+            return f"<primdsl>/{name}.prim", path.read_text(encoding="utf-8")
+        from importlib import resources  # another loader (a zip)
+
         res = resources.files("primdsl.stdlib").joinpath(name + ".prim")
         if res.is_file():
             return f"<primdsl>/{name}.prim", res.read_text(encoding="utf-8")

@@ -14,7 +14,7 @@ import re
 from dataclasses import field
 from .records import record
 from functools import lru_cache
-from importlib import resources
+from pathlib import Path
 from typing import Any, Iterator
 
 from lark import Lark, Token, Tree
@@ -65,12 +65,13 @@ class ParseResult:
 
 def grammar_text() -> str:
     """The language reference, as shipped in the package (grammar/ in a checkout)."""
-    try:
-        return resources.files("primdsl.grammar").joinpath("primdsl.lark").read_text(encoding="utf-8")
-    except (ModuleNotFoundError, FileNotFoundError):
-        from pathlib import Path
+    here = Path(__file__).resolve().parent
+    for path in (here / "grammar" / "primdsl.lark", here.parent / "grammar" / "primdsl.lark"):
+        if path.is_file():  # a wheel has the first, a checkout the second
+            return path.read_text(encoding="utf-8")
+    from importlib import resources  # another loader (a zip): 3 ms of imports, so only here
 
-        return (Path(__file__).resolve().parent.parent / "grammar" / "primdsl.lark").read_text(encoding="utf-8")
+    return resources.files("primdsl.grammar").joinpath("primdsl.lark").read_text(encoding="utf-8")
 
 
 class _Continuation:
