@@ -491,25 +491,22 @@ class Interpreter:
                 g = None  # the sum changes course when either arrives: sent again then
             ax.last = x
             ax.sent = (x, v, g, tick)
+            wave = {}
             dither = dithers.get((f, a))
-            if dither is None:
-                if ax.mode == "p":
-                    command(f, a, AxisCommand("p", position=x, velocity=v, goal=g))
-                else:
-                    command(f, a, AxisCommand("i", position=x, velocity=v, force=ax.force,
-                                              stiffness=ax.k, damping=ax.d, mass=ax.m, goal=g))
-                continue
-            amp, freq, t0 = dither
-            phase = 2 * math.pi * freq * (t - t0)
-            if not ramps:  # the backend holds what it gets: the dither is sent period by period
-                extra = amp * math.sin(phase)
-                x += extra
-                g = None if g is None else g + extra
-                amp = freq = phase = 0.0
-            command(f, a, AxisCommand(ax.mode, position=x, velocity=v, force=ax.force if ax.mode == "i" else 0.0,
-                                      stiffness=ax.k if ax.mode == "i" else 0.0,
-                                      damping=ax.d if ax.mode == "i" else 0.0, mass=ax.m if ax.mode == "i" else 0.0,
-                                      goal=g, dither=amp, dither_frequency=freq, dither_phase=phase))
+            if dither is not None:
+                amp, freq, t0 = dither
+                phase = 2 * math.pi * freq * (t - t0)
+                if ramps:
+                    wave = {"dither": amp, "dither_frequency": freq, "dither_phase": phase}
+                else:  # the backend holds what it gets: the dither is sent period by period
+                    extra = amp * math.sin(phase)
+                    x += extra
+                    g = None if g is None else g + extra
+            if ax.mode == "p":
+                command(f, a, AxisCommand("p", position=x, velocity=v, goal=g, **wave))
+            else:
+                command(f, a, AxisCommand("i", position=x, velocity=v, force=ax.force, stiffness=ax.k,
+                                          damping=ax.d, mass=ax.m, goal=g, **wave))
 
     def _leave(self, guard: P.PGuard | None, target: str, reason: str, *, sensed: bool = False) -> str:
         """Take an edge: count bounded loops and sense `at end` (unless `sensed` already)."""
