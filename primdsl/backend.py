@@ -32,6 +32,7 @@ by the arm, a finger with joints by its joints. The interpreter never asks.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal, Protocol, Sequence, runtime_checkable
 
@@ -74,6 +75,18 @@ class AxisCommand:
     dither: float = 0.0  # m, amplitude
     dither_frequency: float = 0.0  # Hz
     dither_phase: float = 0.0  # rad, in the period the command is sent in
+
+    def setpoint(self, k: int, period: float) -> float:
+        """The p/i target in the k-th period after the command (0: the one it is sent in),
+        for a backend that `follows_ramps`: what the class docstring says, as code."""
+        x = self.position
+        if self.velocity:
+            x += self.velocity * period * k
+            if self.goal is not None and (x - self.goal) * self.velocity >= 0:
+                x = self.goal
+        if self.dither:
+            x += self.dither * math.sin(self.dither_phase + 2 * math.pi * self.dither_frequency * k * period)
+        return x
 
 
 @dataclass(frozen=True, slots=True)

@@ -127,6 +127,7 @@ class Interpreter:
         self._ramps = bool(getattr(backend, "follows_ramps", False))
         self._tick = 0  # control periods stepped
         self._entry: dict = {}  # (finger, axis) -> its entry in _active
+        self._next = -math.inf  # when a moving axis next starts or arrives
         self.search_log: dict[str, tuple[list[float], list[float]]] = {}
 
     # ------------------------------------------------------------------ readings
@@ -346,14 +347,14 @@ class Interpreter:
     def _refresh_active(self) -> None:
         """The axes whose setpoint moves, the hand's first, and when one of them next starts
         or arrives (recomputed then)."""
-        offsets = self._dither
+        dithers = self._dither
         axes = self.axes
         hand = [(HAND, i, a, ax) for i, a in enumerate(AXES) for ax in (axes[(HAND, a)],)
                 if self.has_hand and (not ax.arrived or ax.vel)]
         self._active = hand + [
             (f, i, a, ax) for f in self.fingers for i, a in enumerate(AXES)
             for ax in (axes[(f, a)],)
-            if ax.mode != "f" and (not ax.arrived or ax.vel or ax.riding or (f, a) in offsets)
+            if ax.mode != "f" and (not ax.arrived or ax.vel or ax.riding or (f, a) in dithers)
         ]
         if not self._active:
             self._next = math.inf
@@ -697,7 +698,8 @@ class _Insert:
         self.stall_time, self.stall_distance = p.get("stall_time", 0.0), p.get("stall_distance", 0.001)
         self.pi = int(p.get("push_axis", 0))
         self.psign = p.get("push_sign", 1.0)
-        self.push_ax = it.axes[(act.finger, AXES[self.pi])]
+        self.push_key = (act.finger, AXES[self.pi])
+        self.push_ax = it.axes[self.push_key]
         self.normal_ax = it.axes[self.key]
         self.t0 = it.t
         self.mean = 0.0
@@ -705,8 +707,6 @@ class _Insert:
         self.ref_x = it._pos(act.finger)[self.pi]
         it.results[f"{act.action}.stalled"] = 0.0
         it._dither[self.key] = (self.amp, self.freq, self.t0)
-        self.push_key = (act.finger, AXES[self.pi])
-        self.lift_force = 0.0
 
     def tick(self) -> None:
         it = self.it

@@ -226,7 +226,7 @@ class ScriptedBackend:
                  ramps: bool = False) -> None:
         self.control_period = control_period
         self.follows_ramps = ramps
-        self._ramps: dict[tuple[str, int], list] = {}  # (finger, axis index) -> [x, dx, goal, n, amp, dphase, phase]
+        self._ramps: dict[tuple[str, int], list] = {}  # (finger, axis index) -> [command, periods since it]
         infos = [f if isinstance(f, FingerInfo) else FingerInfo(f) for f in fingers]
         self._info = [i for i in infos if i.name != HAND]
         self._hand = hand
@@ -253,23 +253,16 @@ class ScriptedBackend:
         key = (finger, AXIS_INDEX[axis])
         self._ramps.pop(key, None)
         if cmd.mode in ("p", "i"):
-            x = cmd.position
             if self.follows_ramps and (cmd.velocity or cmd.dither):
-                dt = self.control_period
-                self._ramps[key] = [x, cmd.velocity * dt, cmd.goal if cmd.velocity else None, 0, cmd.dither,
-                                    2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase]
-                x += cmd.dither * math.sin(cmd.dither_phase)
-            self.pos[finger][key[1]] = x
+                self._ramps[key] = [cmd, 0]
+            self.pos[finger][key[1]] = cmd.setpoint(0, self.control_period)
 
     def step(self) -> None:
         self.t += self.control_period
         for (finger, i), r in self._ramps.items():  # perfect tracking of what moves on its own
-            n = r[3]  # the period just run
-            r[3] = n + 1
-            x = r[0] + r[1] * n
-            if r[2] is not None and (x - r[2]) * r[1] >= 0:
-                x, r[0], r[1] = r[2], r[2], 0.0
-            self.pos[finger][i] = x + r[4] * math.sin(r[6] + r[5] * n)
+            cmd, n = r  # n: the period just run
+            r[1] = n + 1
+            self.pos[finger][i] = cmd.setpoint(n, self.control_period)
 
     def time(self) -> float:
         return self.t

@@ -291,6 +291,8 @@ class MujocoBackend:
             self._mode[i], self._K[i], self._D[i] = code, K, damp
 
     def _advance_ramps(self) -> None:
+        """`AxisCommand.setpoint` for every channel on a ramp or a dither, unrolled (it runs
+        every period) into the precomputed rows of `_ramps`."""
         ramps, pos = self._ramps, self._ctrl_pos
         ended = None
         for i, r in ramps.items():
