@@ -32,6 +32,7 @@ class Document:
     blank_lines: frozenset[int] = frozenset()
     scope: Scope | None = None
     parsed: bool = True  # False: the text did not parse (fmt refuses such files)
+    program: object | None = None  # the lowered program (`primdsl.lower.Program`) of a clean task
 
     @property
     def ok(self) -> bool:
@@ -144,8 +145,14 @@ def _check(doc: Document, task: ir.Task, path: str, *, whole_task: bool = True) 
     if not any(d.is_error for d in doc.diagnostics):
         from .lower import lower_task
 
-        _, lowered = lower_task(doc.scope)
+        program, lowered = lower_task(doc.scope)
         doc.diagnostics.extend(lowered)
+        if program is not None and whole_task:
+            from .analysis.needs import plane_claims
+
+            doc.diagnostics.extend(plane_claims(program))
+        if not any(d.is_error for d in doc.diagnostics):
+            doc.program = program
 
 
 def load_ir(task: ir.Task, path: str = "<python>") -> Document:

@@ -170,22 +170,42 @@ def _total_dof(table: TableOne, fixed: frozenset[str]) -> int:
 # ------------------------------------------------------------------ the derivation
 
 
-def requirements(doc) -> HandRequirements:
-    """The hand requirements of a checked document (rules 1-5), with the preferred fixed set."""
+def program_of(doc, program=None):
+    """The lowered program the requirements come from: `program`, else the one the loader
+    kept with the document (`Document.program`), else None (states checked without one)."""
+    return program if program is not None else getattr(doc, "program", None)
+
+
+def requirements(doc, program=None) -> HandRequirements:
+    """The hand requirements of a checked document (rules 1-5), with the preferred fixed set.
+
+    `program` is the document's lowered program (default: the one loaded with it); DOF,
+    plane, force sensing and force come from it (`needs`)."""
     table = table_one(doc)
     best = fixed_sets(table)[0]
-    return derive(table, best, best)
+    return derive(table, best, best, program=program_of(doc, program))
 
 
-def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | None = None) -> HandRequirements:
+def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | None = None,
+           program=None) -> HandRequirements:
     """The requirements of `table` with the fingers of `fixed` fixed to the palm.
 
     `fixed` must be valid (`violation(table, fixed) is None`); `fixed_sets` gives them, and
-    `preferred` (default: the first of them) is the set the analysis itself takes.
+    `preferred` (default: the first of them) is the set the analysis itself takes. With
+    the task's lowered `program`, each finger's axes, DOF, plane, force sensing and force
+    are what the program asks (`needs.program_needs`); without one (states checked on the
+    command line), they follow the primitives' declared properties (rules 2 and 4).
     """
     if preferred is None:
         preferred = fixed_sets(table)[0]
-    fingers = {f: _finger(table, f, fixed, preferred) for f in table.fingers}
+    if program is not None:
+        from .needs import program_needs
+
+        needs = program_needs(program, fixed)
+        fingers = {f: _from_program(table, f, fixed, preferred, needs[f]) if f in needs
+                   else _finger(table, f, fixed, preferred) for f in table.fingers}
+    else:
+        fingers = {f: _finger(table, f, fixed, preferred) for f in table.fingers}
     counts = [len(r.groups) for r in table.rows]
     independent = max(counts, default=0)
     reasons: list[Reason] = []
@@ -270,6 +290,72 @@ def _finger(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset
     return FingerRequirement(fixed=f in fixed, dof=dof, plane=plane,  # type: ignore[arg-type]
                              force_sensor=any(u.prim.needs_force for u in uses), reasons=reasons,
                              motion=LEVELS[level])  # type: ignore[arg-type]
+
+
+def _from_program(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset[str], need) -> FingerRequirement:
+    """A finger's requirement from what the program asks of it (see `needs`)."""
+    from .needs import axes_words, describe_use
+
+    uses = [u for u in table.uses if f in u.fingers]
+    reasons: list[Reason] = []
+    axes = need.driven
+    if f in fixed:
+        if not uses:
+            reasons.append(Reason(state=None, primitive=None, requirement="fixed",
+                                  text=f"{f} takes part in no primitive action"))
+        for u in uses:
+            how = _covered(u, f, fixed)
+            moving = [g for g in u.fingers if g != f and g not in fixed]
+            pinned = " (the task names it so)" if u.fixed_side == f else ""
+            text = (f"{u.prim.name} can be done one-way: {f} is the fixed side{pinned} and {_and(moving)} "
+                    f"move{'s' if len(moving) == 1 else ''}" if how == "one_way"
+                    else f"{u.prim.name} can be realised by arm motion without finger motion")
+            reasons.append(Reason(state=u.state, primitive=str(u.action), requirement="fixed", text=text))
+        for a in axes:
+            for u in need.axes[a]:
+                reasons.append(_use_reason(f, u, "fixed", by_arm=True))
+        axes = ()
+    else:
+        why = violation(table, frozenset({f}))
+        if why is None and f not in preferred:
+            why = violation(table, fixed | {f})
+        reasons.append(why or Reason(state=None, primitive=None, requirement="moving",
+                                     text=f"{f} may be fixed, but this set of fixed fingers keeps it moving"))
+        for a in axes:
+            for u in need.axes[a]:
+                reasons.append(_use_reason(f, u, "dof"))
+        if axes:
+            reasons.append(Reason(state=None, primitive=None, requirement="dof",
+                                  text=f"{f} needs {len(axes)} DOF {axes_words(axes)}, the axes the program drives it along"))
+        else:
+            reasons.append(Reason(state=None, primitive=None, requirement="dof",
+                                  text=f"{f} cannot be fixed, so it moves: at least 1 DOF "
+                                       "(the program drives no axis of it)"))
+    for state, source, text in dict.fromkeys(need.sensing):
+        reasons.append(Reason(state=state, primitive=source or None, requirement="force_sensor", text=text))
+    if need.max_force is not None:
+        reasons.append(Reason(state=need.max_force_at, primitive=None, requirement="force",
+                              text=f"{f} is commanded up to {need.max_force:g} N"))
+    moving = f not in fixed
+    motion = LEVELS[min(max(len(axes), 1 if moving else 0), 3)]
+    plane = "".join(axes) if len(axes) == 2 else None
+    return FingerRequirement(fixed=not moving, dof=max(len(axes), 1 if moving else 0), plane=plane,  # type: ignore[arg-type]
+                             force_sensor=bool(need.sensing), reasons=reasons, motion=motion,  # type: ignore[arg-type]
+                             axes=axes, max_force=need.max_force)
+
+
+_VERBS = {"moves": "moves {f} along {a}", "force": "force-controls {f} along {a}",
+          "impedance": "controls {f} along {a} by impedance with a reference force"}
+
+
+def _use_reason(f: str, u, requirement: str, by_arm: bool = False) -> Reason:
+    """The reason one driven axis gives: the state, what drives it (as written) and how."""
+    if u.how == "carried":
+        return Reason(state=u.state, primitive=None, requirement=requirement,  # type: ignore[arg-type]
+                      text=f"{f} keeps its place along {u.axis} while the arm carries "
+                           f"{u.source.removeprefix('the arm carrying ')}")
+    text = _VERBS[u.how].format(f=f, a=u.axis) + (": the arm does it" if by_arm else "")
+    return Reason(state=u.state, primitive=u.source, requirement=requirement, text=text)  # type: ignore[arg-type]
 
 
 def _motion_words(level: int, plane: str | None) -> str:

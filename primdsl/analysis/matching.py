@@ -1,13 +1,19 @@
 """Can a hand realise a task? Map task fingers onto hand fingers and check every requirement.
 
-`feasibility` searches the assignments of task fingers to distinct hand fingers (all
-permutations; hands have at most five fingers) for one that meets every requirement of
+`feasibility` searches the assignments of task fingers to distinct hand fingers (a
+depth-first search with bounds, as good as trying every permutation; see `_search`: a
+1,000-finger hand takes well under a second) for one that meets every requirement of
 `HandRequirements`:
 
 - DOF: a task finger that may be fixed is met by any hand finger, a fixed one included;
-  otherwise the hand finger needs at least `dof` actuated DOF, and when a plane is
-  required its motion must span it (``3d`` spans every plane, a planar finger its own
-  plane, a ``line`` or fixed finger none); motion in space needs a ``3d`` finger;
+  otherwise the hand finger needs at least `dof` actuated DOF, and its motion must span
+  the task axes the program drives the finger along (`FingerRequirement.axes`: ``3d``
+  spans x, y and z, a planar finger its two axes, a ``line`` finger its axis, a fixed
+  finger none; with `task_plane`, a planar requirement is met by a finger spanning that
+  plane instead); a requirement without axes (states checked without a program) needs
+  its plane spanned, and motion in space a ``3d`` finger;
+- force: the hand finger's ``max_force`` (when the profile gives one) is at least the
+  largest force the program commands on the task finger;
 - force sensing: ``ft6``, ``tactile`` and ``joint_torque`` give force information,
   ``motor_current`` and ``none`` do not (see `primdsl.hands.profile.FORCE_SENSING`);
 - every pair in `independent_pairs` lands on hand fingers that are not coupled;
@@ -44,7 +50,6 @@ feasible for the task without any one of its states.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import permutations
 from typing import Iterable, Mapping
 
 from primdsl.analysis.model import Feasibility, FingerRequirement, HandRequirements
@@ -99,19 +104,7 @@ def feasibility(requirements: HandRequirements, profile: HandProfile, task_plane
         shortfalls = [count, *_hand_wide(requirements, profile, 0)]
         return Feasibility(hand=profile.name, feasible=False, mapping=None, unmet=[s.text for s in shortfalls],
                            suggestions=_suggestions(shortfalls, profile), fixed=_fixed(requirements))
-    best: tuple[tuple[int, int, int, bool], dict[str, Finger], list[_Shortfall]] | None = None
-    for chosen in permutations(candidates, len(task)):
-        mapping = dict(zip(task, chosen))
-        palm_used = PALM in chosen
-        shortfalls = _hand_wide(requirements, profile, 1 if palm_used else 0)
-        shortfalls += _assignment_shortfalls(requirements, mapping, profile, task_plane)
-        surplus = sum(max(finger.dof - _needed(requirements.fingers[name]), 0) for name, finger in mapping.items())
-        same = sum(_same_name(name, finger.name) for name, finger in mapping.items())
-        key = (len(shortfalls), -same, surplus, palm_used)
-        if best is None or key < best[0]:
-            best = (key, mapping, shortfalls)
-    assert best is not None  # permutations of n >= len(task) fingers is never empty
-    _, mapping, shortfalls = best
+    mapping, shortfalls = _search(requirements, profile, task, candidates, task_plane)
     names = {name: finger.name for name, finger in mapping.items()}
     return Feasibility(
         hand=profile.name,
@@ -122,6 +115,97 @@ def feasibility(requirements: HandRequirements, profile: HandProfile, task_plane
         suggestions=_suggestions(shortfalls, profile),
         fixed=_fixed(requirements),
     )
+
+
+def _search(requirements: HandRequirements, profile: HandProfile, task: list[str], candidates: list[Finger],
+            task_plane: str | None) -> tuple[dict[str, Finger], list[_Shortfall]]:
+    """The best assignment of task fingers to distinct candidates and its shortfalls.
+
+    Best = least (unmet requirements, -fingers of the same name, surplus DOF, palm used),
+    the first in the order of `permutations(candidates)` among equals. The key is a sum
+    over task fingers of (shortfalls, -same, surplus) plus the couplings of independent
+    pairs and the hand-wide count, so a depth-first search in that order that cuts a
+    branch once its lower bound reaches the best key found gives the same answer as
+    trying every permutation. For a large hand each task finger keeps only the candidates
+    that can matter: per coupled group its len(task) best, from its len(task) best groups
+    (any other candidate is beaten by one of those that no other task finger uses and that
+    is coupled with none of them), and the palm.
+    """
+    n = len(task)
+    group_of: dict[str, int] = {}
+    for g, group in enumerate(profile.coupled):
+        for name in group:
+            group_of[name] = g
+    gid = [group_of.get(c.name, len(profile.coupled) + j) for j, c in enumerate(candidates)]
+    palm_index = candidates.index(PALM) if PALM in candidates else -1
+    single: list[list[tuple[tuple[int, int, int], list[_Shortfall]]]] = []
+    for name in task:
+        need = requirements.fingers[name]
+        row = []
+        for finger in candidates:
+            found = _finger_shortfalls(name, need, finger, profile, task_plane)
+            row.append(((len(found), -int(_same_name(name, finger.name)), max(finger.dof - _needed(need), 0)), found))
+        single.append(row)
+    options: list[list[int]] = []
+    for i in range(n):
+        order = sorted(range(len(candidates)), key=lambda j: (single[i][j][0], j))
+        if len(candidates) > 12:
+            kept: list[int] = []
+            per_group: dict[int, int] = {}
+            for j in order:
+                if len(per_group) >= n and gid[j] not in per_group:
+                    continue
+                if per_group.get(gid[j], 0) < n:
+                    per_group[gid[j]] = per_group.get(gid[j], 0) + 1
+                    kept.append(j)
+            if palm_index >= 0 and palm_index not in kept:
+                kept.append(palm_index)
+            order = kept
+        options.append(sorted(order))
+    pairs = _pair_set(requirements)
+    partners = [[k for k in range(i) if (task[k], task[i]) in pairs or (task[i], task[k]) in pairs]
+                for i in range(n)]
+    floor = [tuple(min(single[i][j][0][c] for j in options[i]) for c in range(3)) for i in range(n)]
+    rest = [(0, 0, 0)] * (n + 1)
+    for i in range(n - 1, -1, -1):
+        rest[i] = tuple(a + b for a, b in zip(rest[i + 1], floor[i]))  # type: ignore[assignment]
+    wide = [_hand_wide(requirements, profile, extra) for extra in (0, 1)]
+    best: list = [None, None]  # key, assignment
+
+    def visit(i: int, chosen: list[int], acc: tuple[int, int, int]) -> None:
+        if i == n:
+            palm = palm_index in chosen
+            key = (acc[0] + len(wide[1 if palm else 0]), acc[1], acc[2], palm)
+            if best[0] is None or key < best[0]:
+                best[0], best[1] = key, list(chosen)
+            return
+        for j in options[i]:
+            if j in chosen:
+                continue
+            here = single[i][j][0]
+            ties = sum(1 for k in partners[i] if gid[chosen[k]] == gid[j])
+            total = (acc[0] + here[0] + ties, acc[1] + here[1], acc[2] + here[2])
+            if best[0] is not None:
+                bound = (total[0] + rest[i + 1][0] + len(wide[1]), total[1] + rest[i + 1][1],
+                         total[2] + rest[i + 1][2], False)
+                if bound >= best[0]:
+                    continue
+            chosen.append(j)
+            visit(i + 1, chosen, total)
+            chosen.pop()
+
+    visit(0, [], (0, 0, 0))
+    chosen = best[1]
+    mapping = {name: candidates[j] for name, j in zip(task, chosen)}
+    shortfalls = list(wide[1 if palm_index in chosen else 0])
+    for i, name in enumerate(task):
+        shortfalls += single[i][chosen[i]][1]
+    shortfalls += _pair_shortfalls(requirements, mapping, profile)
+    return mapping, shortfalls
+
+
+def _pair_set(requirements: HandRequirements) -> set[tuple[str, str]]:
+    return {tuple(p) for p in requirements.independent_pairs}  # type: ignore[misc]
 
 
 #: names hands give the fingers of a human-like hand (Shadow, Allegro, LEAP, Utah/MIT)
@@ -165,11 +249,9 @@ def _hand_wide(requirements: HandRequirements, profile: HandProfile, extra: int)
     )]
 
 
-def _assignment_shortfalls(requirements: HandRequirements, mapping: dict[str, Finger], profile: HandProfile,
-                           task_plane: str | None) -> list[_Shortfall]:
+def _pair_shortfalls(requirements: HandRequirements, mapping: dict[str, Finger],
+                     profile: HandProfile) -> list[_Shortfall]:
     shortfalls: list[_Shortfall] = []
-    for name, finger in mapping.items():
-        shortfalls += _finger_shortfalls(name, requirements.fingers[name], finger, profile, task_plane)
     for a, b in requirements.independent_pairs:
         first, second = mapping[a].name, mapping[b].name
         if profile.are_coupled(first, second):
@@ -188,8 +270,10 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
     needed = _needed(requirement)
     plane = (task_plane or requirement.plane) if requirement.plane else None
     space = requirement.motion == "space" and not requirement.fixed
+    axes = requirement.axes if (requirement.axes and task_plane is None and not requirement.fixed) else None
     if needed:
-        want = f"{needed} DOF" + (f" in the {_plane_words(plane)} plane" if plane else " in space" if space else "")
+        want = f"{needed} DOF" + (f" in the {_plane_words(plane)} plane" if plane else " in space" if space
+                                  else f" along {axes[0]}" if axes and len(axes) == 1 else "")
         where = f"finger {finger.name} of {profile.name}"
         coupled = [other for other in profile.group_of(finger.name) if other != finger.name]
         tie = f", coupled with {' and '.join(coupled)}" if coupled else ""
@@ -198,7 +282,8 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
             lack = f"{where} is fixed to the palm (0 DOF)"
         elif finger.dof < needed:
             lack = f"{where} has {finger.dof} DOF, {_motion_words(finger)}{tie}"
-        elif (plane and not finger.spans(plane)) or (space and finger.motion != "3d"):
+        elif (axes and not set(axes) <= set(finger_axes(finger))) or (
+                not axes and ((plane and not finger.spans(plane)) or (space and finger.motion != "3d"))):
             lack = f"{where} moves only {_motion_words(finger)}{tie}"
         if lack:
             fix = f"give finger {finger.name} of {profile.name} {want}"
@@ -206,6 +291,11 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
                 fix += (f", or turn the hand with its arm so that the finger's {_plane_words(finger.motion)} plane "
                         f"carries the task's motion (task_plane={finger.motion!r})")
             shortfalls.append(_Shortfall(f"{name} needs {want}; {lack}", fix))
+    if requirement.max_force is not None and finger.max_force is not None and requirement.max_force > finger.max_force:
+        shortfalls.append(_Shortfall(
+            f"{name} needs a fingertip force of {requirement.max_force:g} N; finger {finger.name} of {profile.name} "
+            f"exerts at most {finger.max_force:g} N",
+            f"lower the forces the task commands on {name} to {finger.max_force:g} N, or use a stronger finger"))
     if requirement.force_sensor and not finger.force_sensing:
         if any(other.force_sensing for other in profile.fingers):
             lack = f"finger {finger.name} of {profile.name} has {SENSING_WORDS[finger.sensing]}"
@@ -214,6 +304,16 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
             lack = f"no finger of {profile.name} has force sensing" + (f" ({' / '.join(kinds)})" if kinds else "")
         shortfalls.append(_Shortfall(f"{name} needs a fingertip force sensor; {lack}", needs_sensor=finger.name))
     return shortfalls
+
+
+_MOTION_AXES = {"3d": ("x", "y", "z"), "xy": ("x", "y"), "xz": ("x", "z"), "yz": ("y", "z"), "fixed": ()}
+
+
+def finger_axes(finger: Finger) -> tuple[str, ...]:
+    """The task axes a hand finger's motion spans (hand frame = task frame)."""
+    if finger.motion == "line":
+        return (finger.axis,) if finger.axis else ()
+    return _MOTION_AXES[finger.motion]
 
 
 def _suggestions(shortfalls: list[_Shortfall], profile: HandProfile) -> list[str]:
@@ -247,12 +347,13 @@ def _and(names: list[str]) -> str:
 # ------------------------------------------------------------------ a task on several hands
 
 
-def variants(table) -> list[tuple[frozenset[str], HandRequirements]]:
-    """(fixed set, requirements) for every valid set of fixed fingers of a `TableOne`, preferred first."""
+def variants(table, program=None) -> list[tuple[frozenset[str], HandRequirements]]:
+    """(fixed set, requirements) for every valid set of fixed fingers of a `TableOne`, preferred
+    first, the requirements from the task's lowered `program` when given."""
     from primdsl.analysis.derivation import derive, fixed_sets
 
     sets = fixed_sets(table)
-    return [(s, derive(table, s, sets[0])) for s in sets]
+    return [(s, derive(table, s, sets[0], program=program)) for s in sets]
 
 
 def fit(choices: list[tuple[frozenset[str], HandRequirements]], profile: HandProfile,
@@ -272,12 +373,15 @@ def fit(choices: list[tuple[frozenset[str], HandRequirements]], profile: HandPro
     return first
 
 
-def feasibility_all(doc, profiles: Iterable[HandProfile] | Mapping[str, HandProfile]) -> list[Feasibility]:
-    """Feasibility of a checked document on every profile, in the order given."""
+def feasibility_all(doc, profiles: Iterable[HandProfile] | Mapping[str, HandProfile],
+                    program=None) -> list[Feasibility]:
+    """Feasibility of a checked document on every profile, in the order given; the
+    requirements come from its lowered `program` (default: the one loaded with it)."""
+    from primdsl.analysis.derivation import program_of
     from primdsl.analysis.table import table_one
 
     table = table_one(doc)
-    choices = variants(table)
+    choices = variants(table, program_of(doc, program))
     hands = profiles.values() if isinstance(profiles, Mapping) else profiles
     return [fit(choices, p, table.fingers) for p in hands]
 
@@ -321,8 +425,9 @@ def resolve_hand(hand: str | HandProfile) -> HandProfile:
     raise ProfileError([f"{text}: no such hand profile (a .toml or MJCF .xml file, or one of: {', '.join(shipped)})"])
 
 
-def hand_mapping(doc, hand: str | HandProfile) -> HandMapping:
-    """The task of a checked document on one hand (profile, path or shipped name)."""
+def hand_mapping(doc, hand: str | HandProfile, program=None) -> HandMapping:
+    """The task of a checked document on one hand (profile, path or shipped name), with the
+    requirements of its lowered `program` (default: the one loaded with it)."""
     from primdsl.diagnostics import error
 
     try:
@@ -330,6 +435,6 @@ def hand_mapping(doc, hand: str | HandProfile) -> HandMapping:
     except ProfileError as problem:
         return HandMapping(hand=str(hand), profile=None, mapping=None, unmet=[],
                            diagnostics=[error("H003", m, None) for m in problem.messages])
-    answer = feasibility_all(doc, [profile])[0]
+    answer = feasibility_all(doc, [profile], program)[0]
     return HandMapping(hand=profile.name, profile=profile, mapping=answer.mapping, unmet=list(answer.unmet),
                        diagnostics=[], feasibility=answer)

@@ -19,7 +19,7 @@ Plane = Literal["xy", "xz", "yz"]
 MotionNeed = Literal["none", "line", "plane", "space"]
 
 #: what a `Reason` is a reason for
-Requirement = Literal["alternative", "independent", "fixed", "moving", "dof", "force_sensor", "fixed_set"]
+Requirement = Literal["alternative", "independent", "fixed", "moving", "dof", "force_sensor", "fixed_set", "force"]
 
 
 class _Model(BaseModel):
@@ -46,6 +46,10 @@ class FingerRequirement(_Model):
     force_sensor: bool
     reasons: list[Reason]
     motion: MotionNeed = "none"  # the most demanding motion its primitives need (none when fixed)
+    # the task axes the finger itself must move along (from the program; None: derived from
+    # Table I alone, for states checked without a program)
+    axes: tuple[str, ...] | None = None
+    max_force: float | None = None  # N, the largest constant force the program commands on it
 
 
 class HandRequirements(_Model):

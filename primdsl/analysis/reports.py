@@ -84,21 +84,23 @@ class Report:
         return {"text": self.to_text, "md": self.to_markdown, "html": self.to_html}[fmt]()
 
 
-def report(doc, hands: Iterable | Mapping = ()) -> Report:
+def report(doc, hands: Iterable | Mapping = (), program=None) -> Report:
     """The report of a checked document on the given hands: `HandProfile`s, profile
-    paths, MJCF models or shipped profile names ("fig6_minimal")."""
+    paths, MJCF models or shipped profile names ("fig6_minimal"). The requirements come
+    from the document's lowered `program` (default: the one loaded with it)."""
     from .matching import fit, resolve_hand, variants
     from .graph import task_graph
-    from .derivation import derive, fixed_sets
+    from .derivation import derive, fixed_sets, program_of
     from .table import table_one
 
+    program = program_of(doc, program)
     table = table_one(doc)
     best = fixed_sets(table)[0]
-    requirements = derive(table, best, best)
+    requirements = derive(table, best, best, program=program)
     profiles = [resolve_hand(h) for h in (hands.values() if isinstance(hands, Mapping) else hands)]
     answers: tuple[Feasibility, ...] = ()
     if profiles:
-        choices = variants(table)
+        choices = variants(table, program)
         answers = tuple(fit(choices, p, table.fingers) for p in profiles)
     return Report(table=table, requirements=requirements, feasibility=answers, graph=task_graph(doc))
 

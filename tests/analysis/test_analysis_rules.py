@@ -97,10 +97,15 @@ def test_groups_of_the_environment_alone_do_not_count() -> None:
 # ------------------------------------------------------------------ 2. force sensing
 
 
-def test_force_sensing_follows_the_library() -> None:
+def test_force_sensing_follows_the_program() -> None:
     req = requirements(small("Press1(f1), Support2(env)/Search3(f2)", "Grasp12(f1, f2)"))
     assert req.fingers["f1"].force_sensor and req.fingers["f2"].force_sensor
+    # a grasp lowers to force control on the closing finger, and its acquisition reads both contacts
     req = requirements(small("Grasp12(f1, f2)", "Support3(f1)/Support2(f2)"))
+    assert req.fingers["f1"].force_sensor and req.fingers["f2"].force_sensor
+    f2 = {(r.state, r.primitive, r.text) for r in req.fingers["f2"].reasons if r.requirement == "force_sensor"}
+    assert ("A", "Grasp12(f1, f2)", "z is force-controlled") in f2
+    req = requirements(small("Support3(f1)/Support2(f2)"))
     assert not req.fingers["f1"].force_sensor and not req.fingers["f2"].force_sensor
 
 
@@ -108,8 +113,9 @@ def test_a_declared_primitive_that_needs_force() -> None:
     extra = 'primitive Tap "tap" {\n    force = true\n    dof = 1\n    motion = line\n    lowers = press\n}\n'
     req = requirements(small("Tap1(f1)/Support2(f2)", extra=extra))
     assert req.fingers["f1"].force_sensor
-    assert [r.text for r in req.fingers["f1"].reasons if r.requirement == "force_sensor"] == [
-        "Tap needs force information"]
+    assert [(r.primitive, r.text) for r in req.fingers["f1"].reasons if r.requirement == "force_sensor"] == [
+        ("Tap1(f1)", "z is force-controlled"), (None, "a condition of the state reads the force of f1")]
+    assert req.fingers["f1"].max_force == 1.0
 
 
 # ------------------------------------------------------------------ 3. fixed fingers
@@ -131,7 +137,8 @@ def test_press_where_only_fingers_hold_the_target_needs_the_finger() -> None:
 def test_a_one_way_grasp_fixes_one_side_the_earliest_on_a_tie() -> None:
     req = requirements(small("Grasp12(f1, f2)"))
     assert req.fingers["f1"].fixed and not req.fingers["f2"].fixed
-    assert (req.fingers["f2"].dof, req.fingers["f2"].plane) == (2, "xz")
+    # the program closes f2 along the grasp line (the faces' normal) only
+    assert (req.fingers["f2"].dof, req.fingers["f2"].axes, req.fingers["f2"].motion) == (1, ("z",), "line")
 
 
 def test_the_named_fixed_side_is_the_only_one_that_can_be_fixed() -> None:
@@ -181,21 +188,27 @@ def test_actions_at_once_add_up() -> None:
                              extra='primitive Lift "lift" {\n    dof = 1\n    motion = line\n    arm = true\n'
                                    '    lowers = translate\n}\n'))
     for need in req.fingers.values():
-        assert (need.fixed, need.dof, need.motion) == (False, 2, "plane")
-    assert any(r.text.endswith("= 2 DOF in the task plane (x-z)") for r in req.fingers["f1"].reasons)
+        assert (need.fixed, need.dof, need.motion, need.axes) == (False, 2, "plane", ("x", "z"))
+    assert "f1 needs 2 DOF in the x-z plane, the axes the program drives it along" in [
+        r.text for r in req.fingers["f1"].reasons]
 
 
-def test_without_a_task_plane_a_plane_is_not_named() -> None:
+def test_without_a_task_plane_the_plane_is_that_of_the_driven_axes() -> None:
     req = requirements(small("Search3(f1)", fingers=("f1",), plane=None))
-    assert (req.fingers["f1"].dof, req.fingers["f1"].plane, req.fingers["f1"].motion) == (2, None, "plane")
+    assert (req.fingers["f1"].dof, req.fingers["f1"].plane, req.fingers["f1"].motion) == (2, "xz", "plane")
+    req = requirements(small("Search3(f1)\n    set Search3 {\n        direction = +y\n    }", fingers=("f1",), plane=None))
+    assert (req.fingers["f1"].dof, req.fingers["f1"].plane) == (2, "xy")  # face 3's normal x, the stroke y
 
 
 def test_a_finger_that_cannot_be_fixed_needs_at_least_one_dof() -> None:
     extra = 'primitive Hook "hook" {\n    dof = 0\n    arm = false\n    lowers = translate\n}\n'
     req = requirements(small("Hook1(f1)", fingers=("f1",), extra=extra))
     need = req.fingers["f1"]
-    assert (need.fixed, need.dof) == (False, 1)
-    assert any(r.text == "f1 cannot be fixed, so it moves: at least 1 DOF" for r in need.reasons)
+    assert (need.fixed, need.dof, need.axes) == (False, 1, ("z",))
+    extra = 'primitive Tap "tap" {\n    force = true\n    dof = 1\n    motion = line\n    lowers = press\n}\n'
+    need = requirements(small("Tap1(f1)/Support2(f2)", extra=extra)).fingers["f2"]
+    assert (need.fixed, need.dof, need.axes) == (False, 1, ())
+    assert any(r.text.startswith("f2 cannot be fixed, so it moves: at least 1 DOF") for r in need.reasons)
 
 
 def test_derive_with_another_fixed_set() -> None:
@@ -208,11 +221,14 @@ def test_derive_with_another_fixed_set() -> None:
 # ------------------------------------------------------------------ feasibility of a task
 
 
-def test_a_hand_that_cannot_grasp_against_a_fixed_finger_grasps_with_both() -> None:
-    jaws = hand(finger("a", 1, "line", axis="y"), finger("b", 1, "line", axis="y"))
+def test_a_gripper_with_a_fixed_jaw_grasps_against_it() -> None:
+    jaws = hand(finger("fixed", 0, "fixed"), finger("b", 1, "line", axis="z"))
     (answer,) = feasibility_all(small("Grasp12(f1, f2)"), [jaws])
-    assert answer.feasible and answer.fixed == []
-    assert answer.notes == ["feasible with no finger fixed to the palm instead of f1"]
+    assert answer.feasible and answer.fixed == ["f1"] and answer.mapping == {"f1": "fixed", "f2": "b"}
+    sideways = hand(finger("fixed", 0, "fixed"), finger("b", 1, "line", axis="x"))
+    (answer,) = feasibility_all(small("Grasp12(f1, f2)"), [sideways])
+    assert not answer.feasible
+    assert answer.unmet == ["f2 needs 1 DOF along z; finger b of h moves only along x"]
 
 
 def test_the_palm_serves_a_fixed_finger_without_sensing() -> None:

@@ -56,12 +56,19 @@ def test_every_requirement_has_its_reasons(towel) -> None:
     assert {("fixed", s, "Press1(f1)") for s in "BCD"} <= why
     assert {("fixed", s, "Grasp12(f1, f2)") for s in "EF"} <= why
     assert {("force_sensor", s, "Press1(f1)") for s in "BCD"} <= why
-    why2 = {(r.requirement, r.state, r.primitive) for r in req.fingers["f2"].reasons}
-    assert {("dof", "C", "Search3(f2)"), ("dof", "D", "Insert2(f2)"), ("dof", "E", "Grasp12(f1, f2)"),
-            ("force_sensor", "C", "Search3(f2)"), ("force_sensor", "D", "Insert2(f2)"),
-            ("moving", "C", "Search3(f2)")} <= why2
-    grasp = next(r for r in req.fingers["f2"].reasons if r.requirement == "dof" and r.state == "E")
-    assert "against the fixed f1" in grasp.text and "2 DOF in the task plane (x-z)" in grasp.text
+    # the program's motions of f1 ride on the arm, and each names its state and axis
+    arm = {(r.state, r.text) for r in req.fingers["f1"].reasons if r.requirement == "fixed" and r.state}
+    assert ("A.find_z", "moves f1 along z: the arm does it") in arm
+    assert ("B", "force-controls f1 along z: the arm does it") in arm
+    why2 = {(r.requirement, r.state, r.primitive, r.text) for r in req.fingers["f2"].reasons}
+    assert {("dof", "C", "Search3(f2)", "moves f2 along z"),
+            ("dof", "C", "Search3(f2)", "controls f2 along x by impedance with a reference force"),
+            ("dof", "D", "Insert2(f2)", "moves f2 along x"),
+            ("force_sensor", "C", "Search3(f2)", "x is impedance-controlled"),
+            ("force_sensor", "E", "Grasp12(f1, f2)", "z is force-controlled")} <= why2
+    assert ("moving", "C", "Search3(f2)") in {(r.requirement, r.state, r.primitive) for r in req.fingers["f2"].reasons}
+    # y is only ever set to 0 mm: a placement, not a DOF
+    assert not any("along y" in r.text for r in req.fingers["f2"].reasons)
     independent = [r for r in req.reasons if r.requirement == "independent"]
     assert [r.state for r in independent] == ["C", "D"]
     assert {r.state for r in req.reasons if r.requirement == "alternative"} == {"A", "B", "C", "D"}
