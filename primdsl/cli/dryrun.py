@@ -1,43 +1,40 @@
-"""Subcommands of the analysis, lowering and simulation layers, registered on the CLI."""
+"""`primdsl dryrun FILE [--story S]`: step the program with no physics, following a sensor story."""
 from __future__ import annotations
 
 import json
 import sys
 
-from .analysis.cli import register as register_analysis
+from .common import EXIT_ERRORS, EXIT_OK
 
 
-def cmd_dryrun(args) -> int:
-    from . import api
-    from .runtime import StoryError
+def configure(d) -> None:
+    d.add_argument("file", metavar="FILE")
+    d.add_argument("--story", metavar="STORY", help="a story TOML file, or a name in tasks/stories/<task>/ "
+                   "(default: reach the goal)")
+    d.add_argument("--format", choices=("text", "json"), default="text")
+    d.add_argument("--expect-failure", action="store_true", help="exit 0 even when the story ends in a failure state")
+    d.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from primdsl import api
+    from primdsl.runtime import StoryError
 
     doc = api.load(args.file)
     if not doc.ok:
         print(doc.render(), file=sys.stderr)
-        return 1
+        return EXIT_ERRORS
     try:
-        run, diags = api.dry_run(doc, args.story)
+        result, diags = api.dry_run(doc, args.story)
     except StoryError as exc:
         print(f"primdsl dryrun: {exc}", file=sys.stderr)
-        return 1
+        return EXIT_ERRORS
     if diags:
         print(api.render(diags, doc.sources), file=sys.stderr)
-    if run is None:
-        return 1
+    if result is None:
+        return EXIT_ERRORS
     if args.format == "json":
-        print(json.dumps(run.to_dict(), indent=2))
+        print(json.dumps(result.to_dict(), indent=2))
     else:
-        print(run.text())
-    return 0 if run.result.success or args.expect_failure else 1
-
-
-def register(sub) -> None:
-    d = sub.add_parser("dryrun", help="step the program with no physics, following a sensor story")
-    d.add_argument("file", metavar="FILE")
-    d.add_argument("--story", metavar="STORY", help="a story TOML file, or a name in tasks/stories/<task>/ (default: reach the goal)")
-    d.add_argument("--format", choices=("text", "json"), default="text")
-    d.add_argument("--expect-failure", action="store_true", help="exit 0 even when the story ends in a failure state")
-    d.set_defaults(func=cmd_dryrun)
-    register_analysis(sub)
-    from .sim.cli import register as register_run  # primdsl run (imports argparse only)
-    register_run(sub)
+        print(result.text())
+    return EXIT_OK if result.result.success or args.expect_failure else EXIT_ERRORS

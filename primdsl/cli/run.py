@@ -1,44 +1,23 @@
-"""``primdsl run``: run a task's compiled program on a hand profile in a MuJoCo scene.
+"""`primdsl run FILE --hand H`: run a task's compiled program on a hand in a MuJoCo scene.
 
-    primdsl run FILE --hand PROFILE.toml [--scene NAME] [--seed S] [--trials N] [--jobs K]
-                [--faults PROFILE] [--fault-file FILE] [--out DIR]
-                [--format text|json] [--plot FIG.png] [--trace TRACE.jsonl] [--view]
-
-Trial i uses seed S+i, whatever the number of jobs: ``--jobs K`` runs the trials in K
-worker processes (`primdsl.sim.sweep`) with the same results, trial for trial.
-``--faults PROFILE`` injects the named fault profile of `primdsl.sim.faults` (``default``
-is the documented default, ``none`` nothing). ``--out DIR`` writes the per-trial results
-(``trials.jsonl``), ``summary.json``, ``summary.txt`` and the plots. On a terminal a
-progress bar is drawn on stderr (none when stderr is not a terminal). The task file names its default scene (``scene childproof_bottle``).
-A hand that cannot do the task gets the feasibility report (unmet requirements and
-suggestions), not a simulation. Text output: one line per trial as it finishes, then
-the summary and a table of the outcomes (count, share, seeds, where the program was);
-JSON output (stable keys, see `primdsl.sim.run.Summary.to_dict`) only at the end. ``--trace`` writes every tick as a JSON line (``seed``, ``t``, ``state``, per
-finger position ``p``, force ``f`` and modes ``m``); ``--plot`` draws the scene's figure
-(matplotlib, imported only then); ``--view`` opens MuJoCo's viewer where a display exists.
-
-Exit status: 0 every trial succeeded; 1 a trial failed, the hand is not feasible, or the
-task or profile has errors; 2 usage (unknown scene). Importing this module is cheap
-(argparse only): the CLI parser is built on every ``primdsl`` call.
+Trial i uses seed S+i whatever the number of jobs (`--jobs K` runs them in K worker
+processes with the same results). Text output is a line per trial as it finishes, then the
+summary and a table of outcomes; JSON (`primdsl.sim.run.Summary.to_dict`) only at the end.
+The options are described in `primdsl run --help` and docs/reliability.md. Importing this
+module is cheap (argparse only).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from typing import Any, Sequence
+from typing import Any
 
-EXIT_OK, EXIT_FAIL, EXIT_USAGE = 0, 1, 2
-
-
-def register(sub: Any) -> None:
-    """Add ``run`` to the subcommands of the ``primdsl`` parser."""
-    r = sub.add_parser("run", help="run the compiled task on a hand profile in a MuJoCo scene (trials, verdicts)")
-    add_arguments(r)
-    r.set_defaults(func=cmd_run)
+from .common import EXIT_ERRORS as EXIT_FAIL, EXIT_OK, EXIT_USAGE
 
 
-def add_arguments(r: argparse.ArgumentParser) -> None:
+def configure(r: argparse.ArgumentParser) -> None:
+    r.set_defaults(func=run)
     r.add_argument("file", metavar="FILE", help="a task file")
     r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
                    "or the name of a shipped profile (utah_mit)")
@@ -61,7 +40,7 @@ def add_arguments(r: argparse.ArgumentParser) -> None:
     r.add_argument("--no-progress", action="store_true", help="no progress bar, even on a terminal")
 
 
-def cmd_run(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     import os
 
     from primdsl import api
@@ -275,10 +254,3 @@ class Progress:
 
     def close(self) -> None:
         self.clear()
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m primdsl.sim.run``: the same as ``primdsl run``."""
-    ap = argparse.ArgumentParser(prog="primdsl run")
-    add_arguments(ap)
-    return cmd_run(ap.parse_args(argv))

@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import time
 import traceback
 from collections import Counter
@@ -397,13 +396,3 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
     return Summary(p.task, p.hand, p.scene.name, seed, out, dict(p.program.params), p.program,
                    faults=faults.name if faults is not None else None, jobs=jobs,
                    elapsed=time.perf_counter() - t0)
-
-
-def _main(argv: list[str] | None = None) -> int:  # pragma: no cover - python -m primdsl.sim.run
-    from primdsl.sim.cli import main
-
-    return main(argv)
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(_main())

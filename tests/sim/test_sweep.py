@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from primdsl.cli import main
-from primdsl.sim.cli import Progress
+from primdsl.cli.run import Progress
 from primdsl.sim.faults import get_profile
 from primdsl.sim.run import plan, run_trial, run_trials
 from primdsl.sim.scenes.cap import sample_cap_params
