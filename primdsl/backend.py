@@ -36,13 +36,10 @@ import math
 from dataclasses import dataclass
 from typing import Literal, Protocol, Sequence, runtime_checkable
 
-Axis = Literal["x", "y", "z"]
-AXES: tuple[Axis, Axis, Axis] = ("x", "y", "z")
+from .names import AXES, HAND, Axis
+
 Mode = Literal["p", "f", "i"]
 Vec3 = tuple[float, float, float]
-
-#: Name of the pseudo-finger that stands for the palm / arm.
-HAND = "hand"
 
 
 @dataclass(frozen=True, slots=True)

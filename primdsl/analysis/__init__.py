@@ -30,24 +30,25 @@ _WHERE = {
     "feasibility": "matching", "feasibility_all": "matching", "hand_mapping": "matching",
     "HandMapping": "matching", "resolve_hand": "matching",
     "report": "reports", "Report": "reports",
-    "task_graph": "graph", "Graph": "graph", "Node": "graph", "Edge": "graph", "to_dot": "graph",
-    "to_mermaid": "graph",
-    "to_svg": "svg",
-    "choose_alternative": "choice",
+    "task_graph": "task_graph",
+    # shared pieces from the layers below, re-exported
+    "Graph": "primdsl.graphs.model", "Node": "primdsl.graphs.model", "Edge": "primdsl.graphs.model",
+    "to_dot": "primdsl.graphs.text", "to_mermaid": "primdsl.graphs.text", "to_svg": "primdsl.graphs.svg",
+    "choose_alternative": "primdsl.passes.choice",
     "Reason": "model", "FingerRequirement": "model", "HandRequirements": "model", "Feasibility": "model",
 }
 
 __all__ = sorted(_WHERE)
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .choice import choose_alternative
+    from ..passes.choice import choose_alternative
     from .constraints import constraint_states
     from .derivation import derive, fixed_sets, requirements
     from .matching import HandMapping, feasibility, feasibility_all, hand_mapping, resolve_hand
-    from .graph import Edge, Graph, Node, task_graph, to_dot, to_mermaid
+    from ..graphs import Edge, Graph, Node, to_dot, to_mermaid, to_svg
     from .model import Feasibility, FingerRequirement, HandRequirements, Reason
     from .reports import Report, report
-    from .svg import to_svg
+    from .task_graph import task_graph
     from .table import Row, TableOne, Use, table_one
 
 
@@ -55,7 +56,7 @@ def __getattr__(name: str) -> Any:
     module = _WHERE.get(name)
     if module is None:
         raise AttributeError(f"module 'primdsl.analysis' has no attribute {name!r}")
-    value = getattr(import_module(f"{__name__}.{module}"), name)
+    value = getattr(import_module(module if "." in module else f"{__name__}.{module}"), name)
     globals()[name] = value
     return value
 

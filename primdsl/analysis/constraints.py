@@ -14,7 +14,7 @@ isolation form has no constraint state (None).
 from __future__ import annotations
 
 from .. import ir
-from .choice import ENV
+from ..passes.choice import ENV
 from .table import ConstraintState, table_one
 
 WORDS: dict[str, str] = {

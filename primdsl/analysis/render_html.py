@@ -37,7 +37,7 @@ def _e(text: object) -> str:
 
 
 def html_report(rep: Report) -> str:
-    from .svg import to_svg
+    from ..graphs.svg import to_svg
 
     t = rep.table
     out = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',

@@ -16,7 +16,7 @@ import json
 from typing import Iterable, Mapping
 
 from ..records import record
-from .graph import Graph
+from ..graphs.model import Graph
 from .model import Feasibility, FingerRequirement, HandRequirements, Reason
 from .table import TableOne
 
@@ -88,7 +88,7 @@ def report(doc, hands: Iterable | Mapping = ()) -> Report:
     """The report of a checked document on the given hands: `HandProfile`s, profile
     paths, MJCF models or shipped profile names ("fig6_minimal")."""
     from .matching import fit, resolve_hand, variants
-    from .graph import task_graph
+    from .task_graph import task_graph
     from .derivation import derive, fixed_sets
     from .table import table_one
 

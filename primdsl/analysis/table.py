@@ -22,7 +22,7 @@ from .. import ir
 from ..diagnostics import CheckError
 from ..primitives import BUILTINS, PrimitiveDef
 from ..records import record
-from .choice import ENV, choose_alternative
+from ..passes.choice import ENV, choose_alternative
 
 ConstraintState = Literal["A", "B", "C"]
 

@@ -19,7 +19,7 @@ def configure(g) -> None:
 
 
 def _task_graph(doc):
-    from primdsl.analysis.graph import task_graph
+    from primdsl.analysis.task_graph import task_graph
 
     return task_graph(doc)
 
@@ -37,10 +37,10 @@ GRAPH_SOURCES: dict[str, Callable] = {"task": _task_graph, "program": _program_g
 
 
 def render_graph(graph, fmt: str) -> str:
-    from primdsl.analysis.graph import to_dot, to_mermaid
+    from primdsl.graphs.text import to_dot, to_mermaid
 
     if fmt == "svg":
-        from primdsl.analysis.svg import to_svg
+        from primdsl.graphs.svg import to_svg
 
         return to_svg(graph)
     return to_dot(graph) if fmt == "dot" else to_mermaid(graph)

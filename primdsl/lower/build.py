@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .. import ir
-from ..analysis.choice import choose_alternative
+from ..passes.choice import choose_alternative
 from ..diagnostics import Diagnostic, Sink, sort_key
 from ..passes.scope import ENV, HAND, Scope
 from . import program as P

@@ -19,8 +19,7 @@ from dataclasses import dataclass
 from ..diagnostics import Diagnostic, Note, Sink, sort_key
 from . import program as P
 from .claims import GraspInfo
-
-AXES = ("x", "y", "z")
+from primdsl.names import AXES
 
 
 @dataclass(frozen=True)

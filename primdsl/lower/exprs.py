@@ -15,8 +15,7 @@ from ..diagnostics import Sink
 from ..passes.exprs import face_id
 from ..passes.scope import Scope
 from . import program as P
-
-AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+from primdsl.names import AXIS_INDEX
 
 
 def unit_scale(unit: str | None) -> float:

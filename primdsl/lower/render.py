@@ -9,8 +9,7 @@ from __future__ import annotations
 
 from .. import units as U
 from . import program as P
-
-AXES = ("x", "y", "z")
+from primdsl.names import AXES
 
 
 def _num(v: float, dim) -> str:
@@ -151,9 +150,9 @@ def listing(program: P.Program) -> str:
 
 
 def program_graph(program: P.Program):
-    """The program's state machine (Michelman & Allen's Fig. 5) as an `analysis.graph.Graph`:
+    """The program's state machine (Michelman & Allen's Fig. 5) as a `primdsl.graphs.Graph`:
     program states (with their role), failures, and every guard as an edge."""
-    from ..analysis.graph import START, Edge, Graph, Node
+    from ..graphs.model import START, Edge, Graph, Node
 
     failures = {f.name for f in program.failures}
     used: set[str] = set()

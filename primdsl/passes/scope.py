@@ -13,10 +13,7 @@ from ..records import record
 from .. import ir
 from ..diagnostics import Note, Sink
 from ..primitives import BUILTINS, DECL_PROPS, LOWERINGS, PrimitiveDef
-
-HAND = "hand"
-ENV = "env"
-AXIS_NAMES = ("x", "y", "z")
+from ..names import ENV, HAND
 
 
 @record(frozen=False, kw_only=False)

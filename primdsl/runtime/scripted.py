@@ -21,8 +21,7 @@ from typing import Sequence
 
 from ..backend import AXES, HAND, AxisCommand, FingerInfo
 from ..lower import program as P
-
-AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+from primdsl.names import AXIS_INDEX
 
 
 @dataclass(frozen=True)

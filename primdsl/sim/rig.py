@@ -38,8 +38,8 @@ import mujoco
 import numpy as np
 
 from primdsl.sim.scene import SimFinger, SimHand
+from primdsl.names import AXIS_INDEX
 
-AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 _UNIT = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 _CAPSULE_QUAT = {  # rotate the capsule's local z onto the tip axis
     "x": (np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0),

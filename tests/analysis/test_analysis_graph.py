@@ -6,7 +6,7 @@ from xml.dom import minidom
 from conftest import GOLDEN, TASKS
 from primdsl import api
 from primdsl.analysis import Edge, Graph, Node, task_graph, to_dot, to_mermaid, to_svg
-from primdsl.analysis.graph import START
+from primdsl.graphs import START
 
 
 def test_the_towel_graph_is_fig3_with_failures() -> None:

@@ -14,8 +14,9 @@ from hypothesis import strategies as st
 from primdsl import api
 from primdsl.analysis import derive, feasibility_all, fixed_sets, report, table_one
 from primdsl.analysis.derivation import LEVELS, violation
-from primdsl.analysis.graph import task_graph, to_dot, to_mermaid
-from primdsl.analysis.svg import to_svg
+from primdsl.analysis.task_graph import task_graph
+from primdsl.graphs import to_dot, to_mermaid
+from primdsl.graphs import to_svg
 from primdsl.hands import load_profiles
 
 FINGERS = ("f1", "f2", "f3")

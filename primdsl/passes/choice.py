@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from .. import ir
 
-ENV = "env"
+from ..names import ENV
 
 
 def mixed_actions(alt: ir.Alternative) -> list[ir.PrimitiveAction]:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import textwrap
 from xml.sax.saxutils import escape
 
-from .graph import Edge, Graph, Node, edge_text
+from .model import Edge, Graph, Node, edge_text
 
 CHAR = 7.2  # px per character at 12 px monospace
 SMALL = 6.0  # px per character at 10 px monospace
