@@ -16,7 +16,7 @@ import json
 from typing import Iterable, Mapping
 
 from ..records import record
-from .graph import Graph
+from ..graphs.model import Graph
 from .model import Feasibility, FingerRequirement, HandRequirements, Reason
 from .table import TableOne
 
@@ -89,7 +89,7 @@ def report(doc, hands: Iterable | Mapping = (), program=None) -> Report:
     paths, MJCF models or shipped profile names ("fig6_minimal"). The requirements come
     from the document's lowered `program` (default: the one loaded with it)."""
     from .matching import fit, resolve_hand, variants
-    from .graph import task_graph
+    from .task_graph import task_graph
     from .derivation import derive, fixed_sets, program_of
     from .table import table_one
 
