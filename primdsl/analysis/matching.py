@@ -235,16 +235,16 @@ def _needed(requirement: FingerRequirement) -> int:
 
 def _hand_wide(requirements: HandRequirements, profile: HandProfile, extra: int) -> list[_Shortfall]:
     """The hand-wide shortfall in independent fingers; `extra` counts the palm when it is used."""
-    groups = profile.finger_groups()
     wanted = requirements.independent_fingers
-    if wanted <= len(groups) + extra:
+    groups = _group_count(profile)
+    if wanted <= groups + extra:
         return []
     coupled = "; ".join(f"{' and '.join(group)} are coupled" for group in profile.coupled)
-    if len(groups) == 1 and len(profile.fingers) > 1:
+    if groups == 1 and len(profile.fingers) > 1:
         coupled += ", none moves on its own"
     why = f" ({coupled})" if coupled else ""
     return [_Shortfall(
-        f"the task needs {wanted} independently moving fingers; {profile.name} has {len(groups) + extra}{why}",
+        f"the task needs {wanted} independently moving fingers; {profile.name} has {groups + extra}{why}",
         f"use a hand with at least {wanted} independently moving fingers",
     )]
 
@@ -255,7 +255,7 @@ def _pair_shortfalls(requirements: HandRequirements, mapping: dict[str, Finger],
     for a, b in requirements.independent_pairs:
         first, second = mapping[a].name, mapping[b].name
         if profile.are_coupled(first, second):
-            alone = ", none moves on its own" if len(profile.finger_groups()) == 1 else ""
+            alone = ", none moves on its own" if _group_count(profile) == 1 else ""
             shortfalls.append(_Shortfall(
                 f"{a} and {b} must move independently; fingers {first} and {second} of {profile.name} are coupled "
                 f"(they share an actuator){alone}",
@@ -275,17 +275,18 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
         want = f"{needed} DOF" + (f" in the {_plane_words(plane)} plane" if plane else " in space" if space
                                   else f" along {axes[0]}" if axes and len(axes) == 1 else "")
         where = f"finger {finger.name} of {profile.name}"
-        coupled = [other for other in profile.group_of(finger.name) if other != finger.name]
-        tie = f", coupled with {' and '.join(coupled)}" if coupled else ""
         lack = None
         if not finger.moves:
             lack = f"{where} is fixed to the palm (0 DOF)"
         elif finger.dof < needed:
-            lack = f"{where} has {finger.dof} DOF, {_motion_words(finger)}{tie}"
+            lack = f"{where} has {finger.dof} DOF, {_motion_words(finger)}\0"
         elif (axes and not set(axes) <= set(finger_axes(finger))) or (
                 not axes and ((plane and not finger.spans(plane)) or (space and finger.motion != "3d"))):
-            lack = f"{where} moves only {_motion_words(finger)}{tie}"
+            lack = f"{where} moves only {_motion_words(finger)}\0"
         if lack:
+            coupled = [other for other in profile.group_of(finger.name) if other != finger.name]
+            tie = f", coupled with {' and '.join(coupled)}" if coupled else ""
+            lack = lack.replace("\0", tie)
             fix = f"give finger {finger.name} of {profile.name} {want}"
             if finger.motion in _PLANES and finger.dof >= needed and profile.arm:
                 fix += (f", or turn the hand with its arm so that the finger's {_plane_words(finger.motion)} plane "
@@ -297,13 +298,33 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
             f"exerts at most {finger.max_force:g} N",
             f"lower the forces the task commands on {name} to {finger.max_force:g} N, or use a stronger finger"))
     if requirement.force_sensor and not finger.force_sensing:
-        if any(other.force_sensing for other in profile.fingers):
+        anyone, kinds = _sensing_of(profile)
+        if anyone:
             lack = f"finger {finger.name} of {profile.name} has {SENSING_WORDS[finger.sensing]}"
         else:
-            kinds = [SENSING_WORDS[k] for k in dict.fromkeys(other.sensing for other in profile.fingers) if k != "none"]
             lack = f"no finger of {profile.name} has force sensing" + (f" ({' / '.join(kinds)})" if kinds else "")
         shortfalls.append(_Shortfall(f"{name} needs a fingertip force sensor; {lack}", needs_sensor=finger.name))
     return shortfalls
+
+
+def _group_count(profile: HandProfile) -> int:
+    """len(profile.finger_groups()), in linear time."""
+    in_groups = {name for group in profile.coupled for name in group}
+    return len(profile.coupled) + sum(1 for f in profile.fingers if f.name not in in_groups)
+
+
+_SENSING: dict[int, tuple[HandProfile, bool, list[str]]] = {}
+
+
+def _sensing_of(profile: HandProfile) -> tuple[bool, list[str]]:
+    """(whether some finger senses force, the words for the kinds of sensing it has), once per profile."""
+    hit = _SENSING.get(id(profile))
+    if hit is None or hit[0] is not profile:
+        kinds = [SENSING_WORDS[k] for k in dict.fromkeys(f.sensing for f in profile.fingers) if k != "none"]
+        if len(_SENSING) > 16:
+            _SENSING.clear()
+        hit = _SENSING[id(profile)] = (profile, any(f.force_sensing for f in profile.fingers), kinds)
+    return hit[1], hit[2]
 
 
 _MOTION_AXES = {"3d": ("x", "y", "z"), "xy": ("x", "y"), "xz": ("x", "z"), "yz": ("y", "z"), "fixed": ()}
