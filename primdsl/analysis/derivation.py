@@ -198,10 +198,14 @@ def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | N
     """
     if preferred is None:
         preferred = fixed_sets(table)[0]
+    arm_reasons: list[Reason] = []
     if program is not None:
-        from .needs import program_needs
+        from .needs import hand_moves, program_needs
 
         needs = program_needs(program, fixed)
+        for state, axis, source in hand_moves(program):
+            arm_reasons.append(Reason(state=state, primitive=source, requirement="arm",
+                                      text=f"the program moves the hand along {axis}: an arm does it"))
         fingers = {f: _from_program(table, f, fixed, preferred, needs[f]) if f in needs
                    else _finger(table, f, fixed, preferred) for f in table.fingers}
     else:
@@ -227,7 +231,7 @@ def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | N
                                   " (another valid set; the largest is "
                                   f"{_and(sorted(preferred, key=table.fingers.index)) or 'none'})")))
     return HandRequirements(independent_fingers=independent, fingers=fingers,
-                            independent_pairs=_pairs(table), reasons=reasons)
+                            independent_pairs=_pairs(table), reasons=reasons + arm_reasons, arm=bool(arm_reasons))
 
 
 def _pairs(table: TableOne) -> list[tuple[str, str]]:
@@ -341,7 +345,7 @@ def _from_program(table: TableOne, f: str, fixed: frozenset[str], preferred: fro
     plane = "".join(axes) if len(axes) == 2 else None
     return FingerRequirement(fixed=not moving, dof=max(len(axes), 1 if moving else 0), plane=plane,  # type: ignore[arg-type]
                              force_sensor=bool(need.sensing), reasons=reasons, motion=motion,  # type: ignore[arg-type]
-                             axes=axes, max_force=need.max_force)
+                             axes=axes, max_force=need.max_force, driven=need.driven)
 
 
 _VERBS = {"moves": "moves {f} along {a}", "force": "force-controls {f} along {a}",

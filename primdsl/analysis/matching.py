@@ -237,13 +237,19 @@ def _hand_wide(requirements: HandRequirements, profile: HandProfile, extra: int)
     """The hand-wide shortfall in independent fingers; `extra` counts the palm when it is used."""
     wanted = requirements.independent_fingers
     groups = _group_count(profile)
+    arm = []
+    if requirements.arm and profile.arm is None:
+        states = list(dict.fromkeys(r.state for r in requirements.reasons if r.requirement == "arm"))
+        where = ", ".join(states[:3]) + (", ..." if len(states) > 3 else "")
+        arm = [_Shortfall(f"the task moves the hand (in {where}); {profile.name} has no arm",
+                          f"mount {profile.name} on an arm (an [arm] section in its profile)")]
     if wanted <= groups + extra:
-        return []
+        return arm
     coupled = "; ".join(f"{' and '.join(group)} are coupled" for group in profile.coupled)
     if groups == 1 and len(profile.fingers) > 1:
         coupled += ", none moves on its own"
     why = f" ({coupled})" if coupled else ""
-    return [_Shortfall(
+    return arm + [_Shortfall(
         f"the task needs {wanted} independently moving fingers; {profile.name} has {groups + extra}{why}",
         f"use a hand with at least {wanted} independently moving fingers",
     )]
@@ -292,6 +298,11 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
                 fix += (f", or turn the hand with its arm so that the finger's {_plane_words(finger.motion)} plane "
                         f"carries the task's motion (task_plane={finger.motion!r})")
             shortfalls.append(_Shortfall(f"{name} needs {want}; {lack}", fix))
+    if requirement.fixed and requirement.driven and profile.arm is None and not covers(finger, requirement.driven):
+        shortfalls.append(_Shortfall(
+            f"{name} is fixed and carried by the arm {_axes_words(requirement.driven)}; {profile.name} has no arm "
+            f"and finger {finger.name} moves only {_motion_words(finger)}",
+            f"mount {profile.name} on an arm (an [arm] section in its profile)"))
     if requirement.max_force is not None and finger.max_force is not None and requirement.max_force > finger.max_force:
         shortfalls.append(_Shortfall(
             f"{name} needs a fingertip force of {requirement.max_force:g} N; finger {finger.name} of {profile.name} "
@@ -337,6 +348,12 @@ def finger_axes(finger: Finger) -> tuple[str, ...]:
     return _MOTION_AXES[finger.motion]
 
 
+def covers(finger: Finger, axes: tuple[str, ...] | list[str]) -> bool:
+    """Whether a hand finger can move along all of `axes` itself: its motion spans them and
+    it has as many DOF."""
+    return set(axes) <= set(finger_axes(finger)) and finger.dof >= len(set(axes))
+
+
 def _suggestions(shortfalls: list[_Shortfall], profile: HandProfile) -> list[str]:
     suggestions = [s.suggestion for s in shortfalls if s.suggestion]
     sensors = list(dict.fromkeys(s.needs_sensor for s in shortfalls if s.needs_sensor))
@@ -355,6 +372,11 @@ def _motion_words(finger: Finger) -> str:
     if finger.motion == "line":
         return f"along {finger.axis}"
     return f"in the {_plane_words(finger.motion)} plane"
+
+
+def _axes_words(axes: tuple[str, ...]) -> str:
+    return f"along {axes[0]}" if len(axes) == 1 else f"in the {_plane_words(''.join(axes))} plane" if len(
+        axes) == 2 else "in space"
 
 
 def _plane_words(plane: str) -> str:
@@ -421,6 +443,7 @@ class HandMapping:
     unmet: list[str]
     diagnostics: list = ()  # type: ignore[assignment]
     feasibility: Feasibility | None = None
+    requirements: HandRequirements | None = None  # the requirements the mapping meets (its set of fixed fingers)
 
     def profile_finger(self, name: str) -> Finger:
         assert self.profile is not None
@@ -456,6 +479,12 @@ def hand_mapping(doc, hand: str | HandProfile, program=None) -> HandMapping:
     except ProfileError as problem:
         return HandMapping(hand=str(hand), profile=None, mapping=None, unmet=[],
                            diagnostics=[error("H003", m, None) for m in problem.messages])
-    answer = feasibility_all(doc, [profile], program)[0]
+    from primdsl.analysis.derivation import program_of
+    from primdsl.analysis.table import table_one
+
+    table = table_one(doc)
+    choices = variants(table, program_of(doc, program))
+    answer = fit(choices, profile, table.fingers)
+    met = next((req for fixed, req in choices if sorted(fixed) == sorted(answer.fixed)), choices[0][1])
     return HandMapping(hand=profile.name, profile=profile, mapping=answer.mapping, unmet=list(answer.unmet),
-                       diagnostics=[], feasibility=answer)
+                       diagnostics=[], feasibility=answer, requirements=met)

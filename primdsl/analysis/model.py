@@ -19,7 +19,7 @@ Plane = Literal["xy", "xz", "yz"]
 MotionNeed = Literal["none", "line", "plane", "space"]
 
 #: what a `Reason` is a reason for
-Requirement = Literal["alternative", "independent", "fixed", "moving", "dof", "force_sensor", "fixed_set", "force"]
+Requirement = Literal["alternative", "independent", "fixed", "moving", "dof", "force_sensor", "fixed_set", "force", "arm"]
 
 
 class _Model(BaseModel):
@@ -50,6 +50,9 @@ class FingerRequirement(_Model):
     # Table I alone, for states checked without a program)
     axes: tuple[str, ...] | None = None
     max_force: float | None = None  # N, the largest constant force the program commands on it
+    # every task axis the program drives the finger along, by the finger or by the arm (a
+    # fixed finger's motions ride on the arm); None without a program
+    driven: tuple[str, ...] | None = None
 
 
 class HandRequirements(_Model):
@@ -59,6 +62,7 @@ class HandRequirements(_Model):
     # different isolation groups of some action state)
     independent_pairs: list[tuple[str, str]]
     reasons: list[Reason]
+    arm: bool = False  # the program moves the hand itself (`move hand`): the hand needs an arm
 
 
 class Feasibility(_Model):

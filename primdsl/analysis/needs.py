@@ -197,6 +197,16 @@ def program_needs(program: "Program", fixed: frozenset[str] = frozenset()) -> di
     return out
 
 
+def hand_moves(program: "Program") -> list[tuple[str, str, str]]:
+    """(state, axis, source) where the program moves the hand itself (`move hand`): an arm's work."""
+    out = []
+    for st in program.states:
+        for a, ap in (st.hand or {}).items():
+            if _how(ap, False) is not None:
+                out.append((st.name, a, ap.source))
+    return out
+
+
 def axes_words(axes: tuple[str, ...]) -> str:
     """'along z', 'in the x-z plane', 'in space', '' for none."""
     if not axes:

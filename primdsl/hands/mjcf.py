@@ -4,24 +4,37 @@ The model is compiled by MuJoCo itself (so defaults classes, includes and mesh f
 resolve as in simulation) and read from the compiled arrays:
 
 - the palm is the first body, going down from the top of the subtree that holds the
-  actuated joints, under which two or more fingers start; joints on the palm and above it
-  (wrist, arm) are not finger joints;
+  actuated joints (or from the body given as `root`: only its subtree is imported), under
+  which two or more fingers start, or one moving finger that closes towards geometry of
+  the body itself (a fixed jaw); joints on the palm and above it (wrist, arm) are not
+  finger joints, and three or more actuated ones make the profile's ``[arm]``;
+- without a `root`, a model whose chains below the palm are not fingers is refused: one
+  that holds a palm of its own further down (arms that end in grippers or hands, a
+  humanoid's torso), or a floating base whose chains have five or more joints (legs); the
+  message lists the candidate palm bodies to pass as `root`;
 - a finger is a child subtree of the palm holding joints (or a jointless body that carries a
   force sensor or is named like a finger, or a geom of the palm itself that a contact sensor
-  reads, as primdsl's sim rig builds them: fixed fingers); subtrees closed into one loop by
-  a connect/weld equality (a four-bar linkage) are one finger; it is named from the common
-  prefix of its body names;
+  reads, as primdsl's sim rig builds them, or a geom of the palm that the one moving finger
+  closes towards: fixed fingers); subtrees closed into one loop by a connect/weld equality
+  (a four-bar linkage) are one finger; it is named from the common prefix of its body names;
 - joints driven by one actuator (its transmission: a joint, a tendon, ...), or tied by a
   joint or tendon equality, form one coupling group, worth min(actuators, free joints) DOF;
   fingers sharing a group are coupled (a parallel gripper's two jaws);
 - a finger's motion comes from its driven joint axes in the palm frame at qpos0; its sensing
   from force/torque/contact (``ft6``), touch/tactile (``tactile``) and actuator-force
-  (``motor_current``) sensors on its bodies.
+  (``motor_current``) sensors on its bodies;
+- the palm is named by its body; the profile after the file, unless the model's name says
+  more (it holds the file's words and more, or the file's name is a generic one such as
+  ``hand`` or ``scene``); the hand is ``anthropomorphic`` when it has four or more fingers
+  and one of them, the thumb, opposes the others (at qpos0 it points at least 30 degrees
+  away from the others' mean direction, while they agree within half that), whatever the
+  fingers are called.
 
 Guarantees: `import_mjcf` returns a valid `HandProfile` or raises `ProfileError` with
 ``file:line:`` messages (bad XML, XML that is not MJCF, models MuJoCo rejects, models with
-no actuators or no fingers); it never lets a traceback out for a bad file. mujoco and numpy
-are imported only when it is called.
+no actuators or no fingers, robots that are not a hand); it never lets a traceback out for
+a bad file, and `hand_import_main` leaves no temporary file behind whatever happens. mujoco
+and numpy are imported only when it is called.
 """
 from __future__ import annotations
 
@@ -35,12 +48,17 @@ from types import SimpleNamespace
 from pathlib import Path
 from typing import IO, Any
 
-from primdsl.hands.profile import Finger, HandProfile, ProfileError
+from primdsl.hands.profile import Arm, Finger, HandProfile, ProfileError
 from primdsl.hands.write import dump_toml
 
 _FINGER_WORDS = re.compile(r"finger|thumb|digit|tip|claw|jaw", re.IGNORECASE)
 _SEPARATORS = "_-. "
 _PARALLEL = 0.05  # |sin| below which two axes count as parallel (about 3 degrees)
+_JAW_ALIGNMENT = 0.8  # |cos| between a moving jaw's closing motion and the way to a fixed jaw geom
+_THUMB_ANGLE = 30.0  # degrees a thumb points away from the other fingers, at least
+_LEG_JOINTS = 5  # a chain of this many joints on a floating base is a leg, not a finger
+_GENERIC_NAMES = frozenset({"scene", "model", "robot", "hand", "gripper", "mujoco", "main", "right_hand",
+                            "left_hand", "arm", "mjmodel"})
 _SENSING_RANK = {"none": 0, "motor_current": 1, "tactile": 2, "ft6": 3}
 _SENSORS = {  # MuJoCo sensor types (those this MuJoCo has) -> the sensing kind they give
     "ft6": ("mjSENS_FORCE", "mjSENS_TORQUE", "mjSENS_CONTACT"),
@@ -61,25 +79,28 @@ class _Outline:
         return next((self.lines[tag] for tag in tags if tag in self.lines), 1)
 
 
-def import_mjcf(path: str | Path) -> HandProfile:
-    """The hand profile of the MJCF model at `path`."""
+def import_mjcf(path: str | Path, root: str | None = None) -> HandProfile:
+    """The hand profile of the MJCF model at `path`; with `root`, of the subtree below that body."""
     path = Path(path)
     outline = _outline(path)
     model = _compile(path, outline)
-    return _Hand(model, path, outline).profile()
+    return _Hand(model, path, outline, root).profile()
 
 
 def hand_import_main(model_path: str | Path, out: Path | None = None, stdout: IO[str] | None = None,
-                     stderr: IO[str] | None = None) -> int:
-    """CLI body of ``primdsl hand import MODEL.xml [-o PROFILE.toml]``: 0 on success, 1 on error.
+                     stderr: IO[str] | None = None, root: str | None = None) -> int:
+    """CLI body of ``primdsl hand import MODEL.xml [--root BODY] [-o PROFILE.toml]``: 0 on
+    success, 1 on error.
 
     Writes the TOML to `stdout`, or to `out` atomically (a temporary file beside it, then
-    renamed); problems go to `stderr` one per line.
+    renamed; `out` a directory: ``out/NAME.toml``); problems go to `stderr` one per line. The
+    temporary file never survives: it is removed whatever goes wrong.
     """
     stdout = stdout or sys.stdout
     stderr = stderr or sys.stderr
     try:
-        text = dump_toml(import_mjcf(model_path))
+        profile = import_mjcf(model_path, root)
+        text = dump_toml(profile)
     except ProfileError as error:
         for message in error.messages:
             print(message, file=stderr)
@@ -88,14 +109,24 @@ def hand_import_main(model_path: str | Path, out: Path | None = None, stdout: IO
         stdout.write(text)
         return 0
     out = Path(out)
+    if out.is_dir():
+        out = out / f"{profile.name}.toml"
+    temporary = None
     try:
         descriptor, temporary = tempfile.mkstemp(dir=out.parent or ".", prefix=f".{out.name}.", suffix=".tmp")
         with os.fdopen(descriptor, "w", encoding="utf-8") as handle:
             handle.write(text)
         os.replace(temporary, out)
+        temporary = None
     except OSError as error:
         print(f"{out}: cannot write: {error.strerror or error}", file=stderr)
         return 1
+    finally:
+        if temporary is not None:
+            try:
+                os.unlink(temporary)
+            except OSError:
+                pass
     return 0
 
 
@@ -140,12 +171,21 @@ def _compile(path: Path, outline: _Outline) -> Any:
 class _Hand:
     """The analysis of one compiled model; `profile` builds the result."""
 
-    def __init__(self, model: Any, path: Path, outline: _Outline) -> None:
+    def __init__(self, model: Any, path: Path, outline: _Outline, root: str | None = None) -> None:
         import mujoco
 
         self.model = model
         self.path = path
         self.outline = outline
+        self.root: int | None = None
+        if root is not None:
+            body = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root))
+            if body < 0:
+                named = [model.body(b).name for b in range(1, model.nbody) if model.body(b).name]
+                listed = ", ".join(named[:12]) + (", ..." if len(named) > 12 else "")
+                raise ProfileError([f"{path}:{outline.line('worldbody', 'mujoco')}: no body named {root!r} "
+                                    f"to take as the root (bodies: {listed or 'none named'})"])
+            self.root = body
         self.data = mujoco.MjData(model)
         mujoco.mj_forward(model, self.data)
         self.children: dict[int, list[int]] = {body: [] for body in range(model.nbody)}
@@ -258,20 +298,111 @@ class _Hand:
             raise ProfileError([f"{self.path}:{self.outline.line('actuator', 'mujoco')}: the model has no "
                                 "actuators, so no finger can move: not a hand"])
         driven = [int(m.jnt_bodyid[j]) for joints in self.actuator_joints for j in joints]
-        if not driven:
+        if self.root is not None:
+            inside = set(self._subtree(self.root))
+            driven = [b for b in driven if b in inside]
+            if not driven:
+                raise ProfileError([f"{self.path}:{self.outline.line('actuator', 'mujoco')}: no actuator moves a "
+                                    f"joint below {self._body_name(self.root)!r}, so no finger can move: not a hand"])
+        elif not driven:
             raise ProfileError([f"{self.path}:{self.outline.line('actuator', 'mujoco')}: no actuator moves a "
                                 "joint, so no finger can move: not a hand"])
-        tops = {self._ancestors(body)[-2] for body in driven}  # the world children holding them
-        body = tops.pop() if len(tops) == 1 else 0
+        if self.root is not None:
+            body = self.root
+        else:
+            tops = {self._ancestors(body)[-2] for body in driven}  # the world children holding them
+            body = tops.pop() if len(tops) == 1 else 0
         while True:
             below = [c for c in self.children[body] if self._holds_driven(c) or self._is_fixed_finger(c)]
-            if len(below) + len(self._palm_tips(body)) >= 2:
+            if len(below) + len(self._palm_tips(body)) >= 2 or self._jaws(body):
                 return body
             if not below:
-                name = m.body(body).name or f"body {body}"
+                name = self._body_name(body)
                 raise ProfileError([f"{self.path}:{self.outline.line('worldbody', 'mujoco')}: no palm: below "
-                                    f"{name!r} the kinematic tree does not branch into two or more fingers"])
+                                    f"{name!r} the kinematic tree does not branch into two or more fingers, and "
+                                    "no moving finger closes towards a fixed jaw"])
             body = below[0]
+
+    def _body_name(self, body: int) -> str:
+        if body == 0:
+            return "world"
+        name = self.model.body(body).name
+        if name:
+            return name
+        parent = int(self.model.body_parentid[body])
+        return f"body {body} (unnamed, a child of {self._body_name(parent)!r})"
+
+    def _jaws(self, body: int) -> list[int]:
+        """Geoms of `body` that its one moving child, a 1-DOF jaw, closes towards: fixed jaws."""
+        import mujoco
+        import numpy as np
+
+        m, d = self.model, self.data
+        moving = [c for c in self.children[body] if self._holds_driven(c)]
+        if len(moving) != 1 or any(self._is_fixed_finger(c) for c in self.children[body]):
+            return []
+        bodies = self._subtree(moving[0])
+        joints = [j for b in bodies for j in self.joints_of[b] if self._driven(j)]
+        groups = {self.group_of[j] for j in joints}
+        if len(groups) != 1 or self.group_dof.get(next(iter(groups)), 0) != 1:
+            return []
+        deepest = max(bodies, key=lambda b: (len(self._ancestors(b)), b))
+        geoms = [g for b in bodies for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
+                 if m.geom_contype[g] or m.geom_conaffinity[g]]
+        if not geoms:
+            return []
+        anchor = d.xanchor[joints[0]]
+        tip_geom = max(geoms, key=lambda g: (m.geom_bodyid[g] == deepest, float(np.linalg.norm(d.geom_xpos[g] - anchor))))
+        tip = d.geom_xpos[tip_geom].copy()
+        jacp = np.zeros((3, m.nv))
+        mujoco.mj_jac(m, d, jacp, None, tip, int(m.geom_bodyid[tip_geom]))
+        velocity = sum(jacp[:, int(m.jnt_dofadr[j])] for j in joints)
+        speed = float(np.linalg.norm(velocity))
+        if speed < 1e-9:
+            return []
+        best, found = _JAW_ALIGNMENT, []
+        for g in range(m.body_geomadr[body], m.body_geomadr[body] + m.body_geomnum[body]):
+            if not (m.geom_contype[g] or m.geom_conaffinity[g]):
+                continue
+            way = d.geom_xpos[g] - tip
+            length = float(np.linalg.norm(way))
+            if length < 1e-9:
+                continue
+            alignment = abs(float(np.dot(way, velocity))) / (length * speed)
+            if alignment > best:
+                best, found = alignment, [g]
+        return found
+
+    def _palm_candidates(self, fingers: list[list[int]]) -> list[int]:
+        """Bodies inside the would-be fingers that are palms of their own (a gripper, a hand)."""
+        found = []
+        for bodies in fingers:
+            for body in bodies:
+                if body == bodies[0]:
+                    continue
+                below = [c for c in self.children[body] if self._holds_driven(c) or self._is_fixed_finger(c)]
+                if len(below) + len(self._palm_tips(body)) >= 2 or self._jaws(body):
+                    if not any(a in found for a in self._ancestors(body)):
+                        found.append(body)
+        return found
+
+    def _refuse_non_hands(self, palm: int, fingers: list[list[int]]) -> None:
+        """Without a root: refuse robots whose chains below the palm are not fingers (see module doc)."""
+        m = self.model
+        line = self.outline.line("worldbody", "mujoco")
+        nested = self._palm_candidates(fingers)
+        names = ", ".join(repr(self._body_name(b)) for b in nested)
+        if nested:
+            raise ProfileError([f"{self.path}:{line}: not a hand: below {self._body_name(palm)!r} the chains are "
+                                f"not fingers, they hold {len(nested)} palm{'s' if len(nested) > 1 else ''} of their "
+                                f"own; import one hand with --root BODY, one of: {names}"])
+        floating = any(m.jnt_type[j] == self.k.jnt_free for b in self._ancestors(palm) for j in range(m.njnt)
+                       if int(m.jnt_bodyid[j]) == b)
+        long = [bodies for bodies in fingers if sum(len(self.joints_of[b]) for b in bodies) >= _LEG_JOINTS]
+        if floating and long:
+            raise ProfileError([f"{self.path}:{line}: not a hand: {self._body_name(palm)!r} is a floating base "
+                                f"and {len(long)} of its chains have {_LEG_JOINTS} or more joints (legs); import "
+                                "the hand with --root BODY, its palm body"])
 
     def _palm_tips(self, body: int) -> list[int]:
         """Geoms of `body` read by a contact sensor: fingertips fixed to the palm itself."""
@@ -394,11 +525,15 @@ class _Hand:
     def profile(self) -> HandProfile:
         m = self.model
         palm = self._palm()
-        tips = self._palm_tips(palm)
         finger_bodies = self._finger_bodies(palm)
+        if self.root is None:
+            self._refuse_non_hands(palm, finger_bodies)
+        tips = self._palm_tips(palm)
+        jaws = [g for g in self._jaws(palm) if g not in tips]
+        tips = tips + jaws
         names = _finger_names([[m.geom(g).name] for g in tips]
                               + [[m.body(b).name for b in bodies] for bodies in finger_bodies])
-        fingers = [self._palm_tip_finger(name, geom) for name, geom in zip(names, tips)]
+        fingers = [self._palm_tip_finger(name, geom, palm, geom in jaws) for name, geom in zip(names, tips)]
         groups_of_finger: list[set[int]] = [set() for _ in tips]
         for name, bodies in zip(names[len(tips):], finger_bodies):
             joints = [j for b in bodies for j in self.joints_of[b]]
@@ -407,13 +542,14 @@ class _Hand:
             groups_of_finger.append(groups)
         coupled = _coupled_fingers(names, groups_of_finger)
         independent = len(names) - sum(len(group) - 1 for group in coupled)
-        if independent == 1:
+        moving_groups = sum(1 for f in fingers if f.dof and not any(f.name in g for g in coupled)) + len(coupled)
+        if independent == 1 or (moving_groups == 1 and len(fingers) <= 3):
             kind = "gripper"
-        elif len(names) >= 4 and any(n.startswith("th") or "thumb" in n for n in names):
+        elif len(names) >= 4 and self._thumb(palm, finger_bodies) is not None:
             kind = "anthropomorphic"
         else:
             kind = "multi_fingered"
-        label = self.outline.model or self.path.stem
+        label = _label(self.outline.model, self.path.stem)
         where = f"{self.path.parent.name}/{self.path.name}" if self.path.parent.name else self.path.name
         return HandProfile(
             name=_identifier(label.lower()),
@@ -421,10 +557,50 @@ class _Hand:
             kind=kind,
             source=(f"MJCF model {where}, imported by primdsl: fingers, joints, DOF, couplings and sensing "
                     f"come from its kinematic tree, actuators, tendons, equalities and sensors; palm "
-                    f"{m.body(palm).name or 'world'!r}; MJCF gives no fingertip force limit"),
+                    f"{self._body_name(palm)!r}; MJCF gives no fingertip force limit"),
+            arm=self._arm(palm),
             coupled=coupled,
             finger=fingers,
         )
+
+    def _arm(self, palm: int) -> Arm | None:
+        """The arm: three or more actuated joints on the palm and above it."""
+        joints = [j for b in self._ancestors(palm) for j in self.joints_of[b] if self._driven(j)]
+        if len(joints) < 3:
+            return None
+        names = ", ".join(self._joint_name(j) for j in sorted(joints))
+        return Arm(name=f"the {len(joints)} actuated joints above the palm ({names})", control="position",
+                   source=f"{self.path.name}: actuated joints on the palm body and above it")
+
+    def _thumb(self, palm: int, fingers: list[list[int]]) -> int | None:
+        """The index of the finger that opposes the others (see the module docstring), or None."""
+        import numpy as np
+
+        d = self.data
+        rotation = d.xmat[palm].reshape(3, 3)
+        pointing: dict[int, Any] = {}
+        for index, bodies in enumerate(fingers):
+            deepest = max(bodies, key=lambda b: (len(self._ancestors(b)), b))
+            way = rotation.T @ (d.xpos[deepest] - d.xpos[bodies[0]])
+            if float(np.linalg.norm(way)) > 1e-9:
+                pointing[index] = way / np.linalg.norm(way)
+        if len(pointing) < 4:
+            return None
+
+        def angle(a: Any, b: Any) -> float:
+            return float(np.degrees(np.arccos(np.clip(np.dot(a, b), -1.0, 1.0))))
+
+        best: tuple[float, int] | None = None
+        for k, u in pointing.items():
+            others = [v for i, v in pointing.items() if i != k]
+            mean = np.mean(others, axis=0)
+            if float(np.linalg.norm(mean)) < 1e-9:
+                continue
+            mean = mean / np.linalg.norm(mean)
+            away, spread = angle(u, mean), max(angle(v, mean) for v in others)
+            if away >= _THUMB_ANGLE and spread <= away / 2 and (best is None or away > best[0]):
+                best = (away, k)
+        return best[1] if best else None
 
     def _finger(self, name: str, bodies: list[int], joints: list[int], palm: int) -> tuple[Finger, set[int]]:
         m = self.model
@@ -453,13 +629,14 @@ class _Hand:
             source=f"{self.path.name}: bodies {span}; actuators {acting}",
         ), groups
 
-    def _palm_tip_finger(self, name: str, geom: int) -> Finger:
+    def _palm_tip_finger(self, name: str, geom: int, palm: int, jaw: bool = False) -> Finger:
         m = self.model
         size = float(m.geom_size[geom][0])
+        what = "the fixed jaw the moving finger closes towards" if jaw else "read by a contact sensor"
         return Finger(
-            name=name, dof=0, motion="fixed", sensing="ft6",
+            name=name, dof=0, motion="fixed", sensing=self._sensing([palm]) if jaw else "ft6",
             radius=round(size * 1000, 1) if m.geom_type[geom] in self.k.round_geoms else None,
-            source=f"{self.path.name}: geom {m.geom(geom).name or geom} on the palm, read by a contact sensor",
+            source=f"{self.path.name}: geom {m.geom(geom).name or geom} on the palm, {what}",
         )
 
     def _joint_name(self, joint: int) -> str:
@@ -523,6 +700,18 @@ def _finger_names(body_names: list[list[str]]) -> list[str]:
             candidate, count = f"{name}_{count}", count + 1
         unique.append(candidate)
     return unique
+
+
+def _label(model: str, stem: str) -> str:
+    """The profile's name: the file's, unless the model's name says more (see the module docstring)."""
+    def words(text: str) -> set[str]:
+        return {w for w in re.split(r"[^a-z0-9]+", text.lower()) if w}
+
+    if not model or model.lower().replace(" ", "_") in _GENERIC_NAMES:
+        return stem
+    if stem.lower() in _GENERIC_NAMES or words(model) > words(stem):
+        return model
+    return stem
 
 
 def _identifier(text: str) -> str:

@@ -16,8 +16,14 @@ What holds for a `HandSpec` built here:
 * a task finger mapped to a hand finger with 0 DOF (``motion = "fixed"``) has no axes: it
   is rigid on the palm and moves only with the arm;
 * a moving finger gets the task-frame axes its profile motion spans, at most its DOF of
-  them: ``3d`` -> x, y, z; a plane such as ``xz`` -> x, z; ``line`` -> its axis (the hand
-  frame is taken as the task frame, as the arm would align it);
+  them, the axes the program drives it along first (`FingerRequirement.driven`): ``3d`` ->
+  x, y, z; a plane such as ``xz`` -> x, z (a 1-DOF finger in the y-z plane driven along z
+  gets z); ``line`` -> its axis (the hand frame is taken as the task frame, as the arm
+  would align it);
+* a task finger the analysis fixes to the palm whose hand finger cannot move along every
+  axis the program drives it along has no axes either, when the hand has an arm: all its
+  motions ride on the arm, as the mapping promised (without an arm the analysis finds the
+  hand infeasible first);
 * ``force_sensing`` is the profile's (``ft6``, ``tactile``, ``joint_torque`` sense force;
   see `primdsl.hands.profile.FORCE_SENSING`); a finger without it reads zero force;
 * ``arm_axes`` is x, y, z when the profile has an ``[arm]``, else empty (the palm is fixed).
@@ -55,6 +61,7 @@ class Mapping:
     mapping: dict[str, str] | None
     unmet: list[str] = field(default_factory=list)
     suggestions: list[str] = field(default_factory=list)
+    requirements: object = None  # the HandRequirements the mapping meets (None: not feasible)
 
     @property
     def feasible(self) -> bool:
@@ -107,25 +114,38 @@ def hand_mapping(doc: "Document", profile: HandProfile) -> Mapping:
     unmet = list(res.unmet) + [d.message for d in diags if d.is_error]
     mapping = dict(res.mapping) if res.mapping and not diags else None
     suggestions = list(res.feasibility.suggestions) if res.feasibility is not None else []
-    return Mapping(res.hand or profile.name, res.profile or profile, mapping, unmet, suggestions)
+    return Mapping(res.hand or profile.name, res.profile or profile, mapping, unmet, suggestions,
+                   getattr(res, "requirements", None) if mapping else None)
 
 
-def finger_axes(finger: Finger) -> tuple[Axis, ...]:
-    """The task-frame axes a profile finger moves along (hand frame = task frame)."""
+def finger_axes(finger: Finger, driven: tuple[str, ...] = ()) -> tuple[Axis, ...]:
+    """The task-frame axes a profile finger moves along (hand frame = task frame): those its
+    motion spans, at most its DOF of them, the `driven` ones first."""
     if not finger.moves or finger.motion == "fixed":
         return ()
     if finger.motion == "line":
         return (finger.axis,) if finger.axis else ()
-    return _PLANE_AXES[finger.motion][: finger.dof]
+    spanned = _PLANE_AXES[finger.motion]
+    first = [a for a in spanned if a in driven] + [a for a in spanned if a not in driven]
+    chosen = set(first[: finger.dof])
+    return tuple(a for a in spanned if a in chosen)
 
 
-def _mapped(task: str, finger: Finger) -> MappedFinger:
-    return MappedFinger(task, finger.name, finger_axes(finger), finger.force_sensing, finger.max_force,
+def _mapped(task: str, finger: Finger, need=None, arm: bool = False) -> MappedFinger:
+    driven = tuple(need.driven or ()) if need is not None else ()
+    axes = finger_axes(finger, driven)
+    if need is not None and need.fixed and arm and not set(driven) <= set(axes):
+        axes = ()  # it cannot follow the program itself: it rides on the arm, as the mapping promised
+    return MappedFinger(task, finger.name, axes, finger.force_sensing, finger.max_force,
                         finger.radius / 1000.0 if finger.radius else None)
 
 
-def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple[str, ...] | list[str]) -> HandSpec:
-    """The `HandSpec` of `profile` under `mapping`, task fingers in `task_fingers` order.
+def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple[str, ...] | list[str],
+              requirements=None) -> HandSpec:
+    """The `HandSpec` of `profile` under `mapping`, task fingers in `task_fingers` order;
+    `requirements` (the `HandRequirements` the mapping meets, `Mapping.requirements`)
+    decide the axes of fingers that ride on the arm and of fingers with fewer DOF than
+    their plane (see the module docstring).
 
     Raises ValueError when a task finger is not mapped or two share a hand finger."""
     missing = [f for f in task_fingers if f not in mapping]
@@ -134,7 +154,22 @@ def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple
     used = [mapping[f] for f in task_fingers]
     if len(set(used)) != len(used):
         raise ValueError(f"two task fingers share a hand finger of {profile.name}: {mapping}")
-    fingers = tuple(_mapped(f, profile.finger(mapping[f])) for f in task_fingers)
+    needs = getattr(requirements, "fingers", {}) or {}
+    by_name = {hf.name: hf for hf in profile.fingers}
+    fingers = tuple(_mapped(f, _hand_finger(profile, by_name, mapping[f]), needs.get(f), profile.arm is not None)
+                    for f in task_fingers)
     unused = tuple(_mapped(hf.name, hf) for hf in profile.fingers if hf.name not in used)
     arm: tuple[Axis, ...] = ("x", "y", "z") if profile.arm is not None else ()
     return HandSpec(profile.name, fingers, unused, arm, profile.friction)
+
+
+def _hand_finger(profile: HandProfile, by_name: dict[str, Finger], name: str) -> Finger:
+    """The profile's finger `name`, or the palm (a fixed surface) the analysis may map onto."""
+    if name in by_name:
+        return by_name[name]
+    from primdsl.analysis.matching import PALM
+
+    if name == PALM.name:
+        return PALM
+    return profile.finger(name)  # raises KeyError
+

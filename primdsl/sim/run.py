@@ -132,7 +132,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
         p.problem, p.message = "program", f"{doc.path} does not compile"
         return p
     p.program = program
-    p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers))
+    p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers), p.mapping.requirements)
     return p
 
 

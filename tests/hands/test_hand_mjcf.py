@@ -1,4 +1,6 @@
-"""MJCF import: the four shared Menagerie hands, synthetic fixtures, bad files, the CLI body."""
+"""MJCF import: synthetic models (tests/data/mjcf, tests/hands/fixtures), bad files, the CLI body;
+the four Menagerie hands of ../shared/hands are extra cases where that folder is present
+(their tests are defined only then, so a plain clone skips nothing)."""
 from __future__ import annotations
 
 import io
@@ -30,79 +32,81 @@ MATCHING_PROFILE = {"allegro": "allegro_v4", "robotiq": "robotiq_2f85", "franka"
                     "shadow": "shadow_dexterous"}
 
 
+PRESENT = all((SHARED / path).is_file() for path in MODELS.values())
+
+
 @pytest.fixture(scope="module")
 def shared() -> dict[str, HandProfile]:
-    if not SHARED.is_dir():
-        pytest.skip(f"{SHARED} is absent")
     return {key: import_mjcf(SHARED / path) for key, path in MODELS.items()}
 
 
-def test_allegro_four_independent_fingers_of_four_dof(shared: dict[str, HandProfile]) -> None:
-    allegro = shared["allegro"]
-    assert [f.name for f in allegro.fingers] == ["ff", "mf", "rf", "th"]
-    assert [f.dof for f in allegro.fingers] == [4, 4, 4, 4]
-    assert all(len(f.joints) == 4 and not f.couplings for f in allegro.fingers)
-    assert allegro.coupled == () and len(allegro.finger_groups()) == 4
-    assert {f.sensing for f in allegro.fingers} == {"none"}
-    assert {f.motion for f in allegro.fingers} == {"3d"}
-    assert allegro.fingers[0].radius == 12.0
+if PRESENT:  # extra cases: the Menagerie copies
+    def test_allegro_four_independent_fingers_of_four_dof(shared: dict[str, HandProfile]) -> None:
+        allegro = shared["allegro"]
+        assert [f.name for f in allegro.fingers] == ["ff", "mf", "rf", "th"]
+        assert [f.dof for f in allegro.fingers] == [4, 4, 4, 4]
+        assert all(len(f.joints) == 4 and not f.couplings for f in allegro.fingers)
+        assert allegro.coupled == () and len(allegro.finger_groups()) == 4
+        assert {f.sensing for f in allegro.fingers} == {"none"}
+        assert {f.motion for f in allegro.fingers} == {"3d"}
+        assert allegro.fingers[0].radius == 12.0
 
 
-@pytest.mark.parametrize("key", ["robotiq", "franka"])
-def test_parallel_grippers_two_fingers_one_dof_between_them(shared: dict[str, HandProfile], key: str) -> None:
-    gripper = shared[key]
-    assert len(gripper.fingers) == 2
-    assert [f.dof for f in gripper.fingers] == [1, 1]
-    assert len(gripper.finger_groups()) == 1
-    a, b = (f.name for f in gripper.fingers)
-    assert gripper.are_coupled(a, b)
-    assert gripper.kind == "gripper"
-    assert {f.sensing for f in gripper.fingers} == {"none"}
+    @pytest.mark.parametrize("key", ["robotiq", "franka"])
+    def test_parallel_grippers_two_fingers_one_dof_between_them(shared: dict[str, HandProfile], key: str) -> None:
+        gripper = shared[key]
+        assert len(gripper.fingers) == 2
+        assert [f.dof for f in gripper.fingers] == [1, 1]
+        assert len(gripper.finger_groups()) == 1
+        a, b = (f.name for f in gripper.fingers)
+        assert gripper.are_coupled(a, b)
+        assert gripper.kind == "gripper"
+        assert {f.sensing for f in gripper.fingers} == {"none"}
 
 
-def test_robotiq_four_bar_linkages_are_one_finger_each(shared: dict[str, HandProfile]) -> None:
-    robotiq = shared["robotiq"]
-    assert [f.name for f in robotiq.fingers] == ["right", "left"]
-    right = robotiq.finger("right")
-    assert right.joints == ("right_driver_joint", "right_coupler_joint", "right_spring_link_joint",
-                            "right_follower_joint")
-    assert right.motion == "yz"
+    def test_robotiq_four_bar_linkages_are_one_finger_each(shared: dict[str, HandProfile]) -> None:
+        robotiq = shared["robotiq"]
+        assert [f.name for f in robotiq.fingers] == ["right", "left"]
+        right = robotiq.finger("right")
+        assert right.joints == ("right_driver_joint", "right_coupler_joint", "right_spring_link_joint",
+                                "right_follower_joint")
+        assert right.motion == "yz"
 
 
-def test_franka_fingers_slide_along_one_line(shared: dict[str, HandProfile]) -> None:
-    assert [(f.name, f.motion, f.axis) for f in shared["franka"].fingers] == [
-        ("left", "line", "y"), ("right", "line", "y"),
-    ]
+    def test_franka_fingers_slide_along_one_line(shared: dict[str, HandProfile]) -> None:
+        assert [(f.name, f.motion, f.axis) for f in shared["franka"].fingers] == [
+            ("left", "line", "y"), ("right", "line", "y"),
+        ]
 
 
-def test_shadow_five_fingers_j1_j2_coupled_wrist_excluded(shared: dict[str, HandProfile]) -> None:
-    shadow = shared["shadow"]
-    assert [f.name for f in shadow.fingers] == ["ff", "mf", "rf", "lf", "th"]
-    assert [f.dof for f in shadow.fingers] == [3, 3, 3, 4, 5]
-    joints = [j for f in shadow.fingers for j in f.joints]
-    assert len(joints) == 22  # 24 joints of the model, less the two wrist joints
-    assert not any(j.startswith("rh_WRJ") for j in joints)
-    assert [c for f in shadow.fingers for c in f.couplings] == [
-        ("rh_FFJ2", "rh_FFJ1"), ("rh_MFJ2", "rh_MFJ1"), ("rh_RFJ2", "rh_RFJ1"), ("rh_LFJ2", "rh_LFJ1"),
-    ]
-    assert shadow.coupled == () and shadow.kind == "anthropomorphic"
-    # 20 actuators: 18 on the fingers (one per DOF), 2 on the wrist
-    assert sum(f.dof for f in shadow.fingers) + 2 == 20
+    def test_shadow_five_fingers_j1_j2_coupled_wrist_excluded(shared: dict[str, HandProfile]) -> None:
+        shadow = shared["shadow"]
+        assert [f.name for f in shadow.fingers] == ["ff", "mf", "rf", "lf", "th"]
+        assert [f.dof for f in shadow.fingers] == [3, 3, 3, 4, 5]
+        joints = [j for f in shadow.fingers for j in f.joints]
+        assert len(joints) == 22  # 24 joints of the model, less the two wrist joints
+        assert not any(j.startswith("rh_WRJ") for j in joints)
+        assert [c for f in shadow.fingers for c in f.couplings] == [
+            ("rh_FFJ2", "rh_FFJ1"), ("rh_MFJ2", "rh_MFJ1"), ("rh_RFJ2", "rh_RFJ1"), ("rh_LFJ2", "rh_LFJ1"),
+        ]
+        assert shadow.coupled == () and shadow.kind == "anthropomorphic"
+        # 20 actuators: 18 on the fingers (one per DOF), 2 on the wrist
+        assert sum(f.dof for f in shadow.fingers) + 2 == 20
 
 
-@pytest.mark.parametrize("key", list(MODELS))
-def test_import_agrees_with_the_hand_written_profile(shared: dict[str, HandProfile], key: str) -> None:
-    imported, written = shared[key], load_profiles()[MATCHING_PROFILE[key]]
-    assert [f.dof for f in imported.fingers] == [f.dof for f in written.fingers]
-    assert [len(f.joints) for f in imported.fingers] == [len(f.joints) for f in written.fingers]
-    assert [len(f.couplings) for f in imported.fingers] == [len(f.couplings) for f in written.fingers]
-    assert [(f.motion, f.axis) for f in imported.fingers] == [(f.motion, f.axis) for f in written.fingers]
-    assert len(imported.finger_groups()) == len(written.finger_groups())
+    @pytest.mark.parametrize("key", list(MODELS))
+    def test_import_agrees_with_the_hand_written_profile(shared: dict[str, HandProfile], key: str) -> None:
+        imported, written = shared[key], load_profiles()[MATCHING_PROFILE[key]]
+        assert [f.dof for f in imported.fingers] == [f.dof for f in written.fingers]
+        assert [len(f.joints) for f in imported.fingers] == [len(f.joints) for f in written.fingers]
+        assert [len(f.couplings) for f in imported.fingers] == [len(f.couplings) for f in written.fingers]
+        assert [(f.motion, f.axis) for f in imported.fingers] == [(f.motion, f.axis) for f in written.fingers]
+        assert len(imported.finger_groups()) == len(written.finger_groups())
 
 
-@pytest.mark.parametrize("key", list(MODELS))
-def test_imported_profiles_round_trip(shared: dict[str, HandProfile], key: str) -> None:
-    assert profile_from_text(dump_toml(shared[key])) == shared[key]
+    @pytest.mark.parametrize("key", list(MODELS))
+    def test_imported_profiles_round_trip(shared: dict[str, HandProfile], key: str) -> None:
+        assert profile_from_text(dump_toml(shared[key])) == shared[key]
 
 
 # --- synthetic hands ---------------------------------------------------------------------------
@@ -156,7 +160,8 @@ BAD = {
                   '      <geom size="0.1"/>\n      <body name="link2">\n        <joint name="j2"/>\n'
                   '        <geom size="0.1"/>\n      </body>\n    </body>\n  </worldbody>\n'
                   '  <actuator>\n    <motor joint="j1"/>\n    <motor joint="j2"/>\n  </actuator>\n</mujoco>\n',
-                  "{path}:2: no palm: below 'link2' the kinematic tree does not branch into two or more fingers"),
+                  "{path}:2: no palm: below 'link2' the kinematic tree does not branch into two or more fingers, "
+                  "and no moving finger closes towards a fixed jaw"),
 }
 
 
