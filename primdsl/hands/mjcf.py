@@ -330,7 +330,7 @@ class _Hand:
         if name:
             return name
         parent = int(self.model.body_parentid[body])
-        return f"body {body} (unnamed, a child of {self._body_name(parent)!r})"
+        return f"body {body} (unnamed, a child of {self._body_name(parent)})"
 
     def _jaws(self, body: int) -> list[int]:
         """Geoms of `body` that its one moving child, a 1-DOF jaw, closes towards: fixed jaws."""
@@ -557,7 +557,7 @@ class _Hand:
             kind=kind,
             source=(f"MJCF model {where}, imported by primdsl: fingers, joints, DOF, couplings and sensing "
                     f"come from its kinematic tree, actuators, tendons, equalities and sensors; palm "
-                    f"{self._body_name(palm)!r}; MJCF gives no fingertip force limit"),
+                    f"'{self._body_name(palm)}'; MJCF gives no fingertip force limit"),
             arm=self._arm(palm),
             coupled=coupled,
             finger=fingers,
