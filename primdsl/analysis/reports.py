@@ -52,6 +52,7 @@ class Report:
             "requirements": {
                 "independent_fingers": req.independent_fingers,
                 "independent_pairs": [list(p) for p in req.independent_pairs],
+                "arm": req.arm,
                 "fingers": {name: _finger_dict(need) for name, need in req.fingers.items()},
                 "reasons": [_reason_dict(r) for r in req.reasons],
                 "summary": summary(self),
@@ -110,7 +111,9 @@ def report(doc, hands: Iterable | Mapping = (), program=None) -> Report:
 
 def _finger_dict(need: FingerRequirement) -> dict:
     return {"fixed": need.fixed, "dof": need.dof, "plane": need.plane, "force_sensor": need.force_sensor,
-            "motion": need.motion, "reasons": [_reason_dict(r) for r in need.reasons]}
+            "motion": need.motion, "axes": list(need.axes) if need.axes is not None else None,
+            "driven": list(need.driven) if need.driven is not None else None, "max_force": need.max_force,
+            "reasons": [_reason_dict(r) for r in need.reasons]}
 
 
 def _reason_dict(r: Reason) -> dict:
