@@ -24,13 +24,30 @@ __all__ = [
 
 
 def load(path: str | os.PathLike) -> Document:
-    """Parse, import and check a task file."""
-    return load_file(path)
+    """Parse, import and check a task file; the program is lowered once and kept in the
+    document (`compile` returns it), so its own checks are among the diagnostics."""
+    return _lowered(load_file(path))
 
 
 def loads(text: str, path: str = "<string>") -> Document:
-    """Parse, import and check a task given as text."""
-    return load_text(text, path)
+    """Parse, import and check a task given as text (and lower it once, as `load`)."""
+    return _lowered(load_text(text, path))
+
+
+def _lowered(doc: Document) -> Document:
+    """Lower a document whose checks passed, once: the program goes into `doc.program`,
+    the lowering's diagnostics (claims that conflict, the fixed surface, ...) into
+    `doc.diagnostics`."""
+    if doc.lowered or doc.task is None or doc.scope is None or any(d.is_error for d in doc.diagnostics):
+        return doc
+    from .diagnostics import sort_key
+    from .lower import lower_task
+
+    doc.program, found = lower_task(doc.scope)
+    doc.lowered = True
+    doc.diagnostics.extend(found)
+    doc.diagnostics.sort(key=sort_key)
+    return doc
 
 
 def check(task: ir.Task) -> list[Diagnostic]:
@@ -42,7 +59,7 @@ def document(task: ir.Task, path: str = "<python>") -> Document:
     """A checked `Document` for a task built in Python (for the analysis and lowering)."""
     from .loader import load_ir
 
-    return load_ir(task, path)
+    return _lowered(load_ir(task, path))
 
 
 def render(diags: Iterable[Diagnostic], sources: Mapping[str, Source] | None = None) -> str:
@@ -183,17 +200,20 @@ def compile(doc: Document, hand: str | os.PathLike | None = None):  # noqa: A001
 
 
 def lower_document(doc: Document, hand=None):
-    from .lower import lower_task
+    """(Program | None, diagnostics): the document's program, lowered once and cached
+    (`load` has done it already), then checked against `hand` if one is given."""
+    from .lower import check_hand
 
-    if not doc.ok or doc.scope is None:
+    _lowered(doc)
+    if not doc.ok or doc.program is None:
         return None, [d for d in doc.diagnostics if d.is_error]
-    caps, name, diags = (None, None, [])
-    if hand is not None:
-        caps, name, diags = _hand_caps(doc, hand)
-        if caps is None:
-            return None, diags
-    program, found = lower_task(doc.scope, caps=caps, hand_name=name)
-    return program, diags + found
+    if hand is None:
+        return doc.program, []
+    caps, name, diags = _hand_caps(doc, hand)
+    if caps is None:
+        return None, diags
+    found = check_hand(doc.program, caps, name)
+    return (None if any(d.is_error for d in found) else doc.program), diags + found
 
 
 def _hand_caps(doc: Document, hand):

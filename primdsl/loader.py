@@ -2,9 +2,9 @@
 
 `load_text` and `load_file` parse the file, load what it imports (a name such as
 `"michelman"` is a library shipped with primdsl, anything else a path relative to the
-importing file), and run every check pass. They never raise for a user's mistake: all
-of them are in `Document.diagnostics`. `Document.raise_for_errors()` raises a
-`CheckError` for code that prefers exceptions.
+importing file), and run every check pass; they do not lower. They never raise for a
+user's mistake: all of them are in `Document.diagnostics`. `primdsl.api.load` adds the
+lowering's own checks and caches the program in `Document.program`.
 """
 from __future__ import annotations
 
@@ -32,6 +32,9 @@ class Document:
     blank_lines: frozenset[int] = frozenset()
     scope: Scope | None = None
     parsed: bool = True  # False: the text did not parse (fmt refuses such files)
+    #: the hand-free program, once `primdsl.api` has lowered the document (None: not lowered, or errors)
+    program: object = None
+    lowered: bool = False
 
     @property
     def ok(self) -> bool:
@@ -136,16 +139,10 @@ def load_text(text: str, path: str = "<string>", *, check: bool = True) -> Docum
 
 
 def _check(doc: Document, task: ir.Task, path: str, *, whole_task: bool = True) -> None:
-    """Imports, the check passes, then (if clean) the lowering's own checks (claims that
-    conflict, the fixed surface, ...), all into `doc`."""
+    """Imports and the check passes, into `doc`."""
     doc.libraries = tuple(_load_imports(task, path, doc, (path,)))
     doc.scope, found = check_task(task, doc.libraries, whole_task=whole_task)
     doc.diagnostics.extend(found)
-    if not any(d.is_error for d in doc.diagnostics):
-        from .lower import lower_task
-
-        _, lowered = lower_task(doc.scope)
-        doc.diagnostics.extend(lowered)
 
 
 def load_ir(task: ir.Task, path: str = "<python>") -> Document:

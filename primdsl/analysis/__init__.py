@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 _WHERE = {
     "table_one": "table", "TableOne": "table", "Row": "table", "Use": "table",
-    "constraint_states": "constraints",
+    "constraint_states": "table",
     "requirements": "derivation", "fixed_sets": "derivation", "derive": "derivation",
     "feasibility": "matching", "feasibility_all": "matching", "hand_mapping": "matching",
     "HandMapping": "matching", "resolve_hand": "matching",
@@ -42,14 +42,13 @@ __all__ = sorted(_WHERE)
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..passes.choice import choose_alternative
-    from .constraints import constraint_states
     from .derivation import derive, fixed_sets, requirements
     from .matching import HandMapping, feasibility, feasibility_all, hand_mapping, resolve_hand
     from ..graphs import Edge, Graph, Node, to_dot, to_mermaid, to_svg
     from .model import Feasibility, FingerRequirement, HandRequirements, Reason
     from .reports import Report, report
     from .task_graph import task_graph
-    from .table import Row, TableOne, Use, table_one
+    from .table import Row, TableOne, Use, constraint_states, table_one
 
 
 def __getattr__(name: str) -> Any:

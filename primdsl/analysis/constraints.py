@@ -9,13 +9,17 @@ constrains the target when `env` is an actor of some primitive action, and the f
 when some finger is. Every primitive action acts on task faces, and task faces are faces of
 the target ("any objects not the target object are considered to be the environment",
 Sec. III.C), so an actor of a primitive action touches the target. A state without an
-isolation form has no constraint state (None).
+isolation form has no constraint state (None). `table.constraint_states(doc)` gives them
+for a whole document.
 """
 from __future__ import annotations
 
+from typing import Literal
+
 from .. import ir
-from ..passes.choice import ENV
-from .table import ConstraintState, table_one
+from ..names import ENV
+
+ConstraintState = Literal["A", "B", "C"]
 
 WORDS: dict[str, str] = {
     "A": "constrained by the environment",
@@ -33,11 +37,6 @@ def constraint_of(alt: ir.Alternative) -> tuple[ConstraintState, str]:
     if fingers:
         return "C", f"only fingers act on the target ({_list(fingers)})"
     return "A", f"only the environment acts on the target ({_list(env)})"
-
-
-def constraint_states(doc) -> dict[str, ConstraintState | None]:
-    """{STATE: "A" | "B" | "C"} for every action state of a checked document, in file order."""
-    return {row.state: row.constraint for row in table_one(doc).rows}
 
 
 def _list(actions: list[ir.PrimitiveAction]) -> str:

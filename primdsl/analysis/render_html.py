@@ -8,10 +8,14 @@ Every piece of text from the task or a profile is escaped.
 from __future__ import annotations
 
 from html import escape
+from typing import TYPE_CHECKING
 
 from .constraints import WORDS
 from .render_text import table_cells
-from .reports import Report, describe, grouped, summary, unmet_by
+from .wording import describe, grouped, summary, unmet_by
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .reports import Report
 
 CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; margin: 2em auto;
@@ -36,7 +40,7 @@ def _e(text: object) -> str:
     return escape(str(text), quote=True)
 
 
-def html_report(rep: Report) -> str:
+def html_report(rep: "Report") -> str:
     from ..graphs.svg import to_svg
 
     t = rep.table
@@ -56,7 +60,7 @@ def html_report(rep: Report) -> str:
     return "\n".join(out) + "\n"
 
 
-def _table_one(rep: Report) -> list[str]:
+def _table_one(rep: "Report") -> list[str]:
     t = rep.table
     out = ["<h2>Table I: primitive actions assigned to the fingers</h2>", "<table>", "<thead><tr><th>state</th>"]
     out[-1] += "".join(f"<th>finger {_e(f)}</th>" for f in t.fingers) + "<th>object constraint</th></tr></thead>"
@@ -84,7 +88,7 @@ def _table_one(rep: Report) -> list[str]:
     return out
 
 
-def _requirements(rep: Report) -> list[str]:
+def _requirements(rep: "Report") -> list[str]:
     req = rep.requirements
     out = ["<h2>Hand specification (Sec. V, Fig. 6)</h2>",
            f'<p class="req">Independent fingers: {req.independent_fingers}</p>', '<ul class="reasons">']
@@ -102,7 +106,7 @@ def _requirements(rep: Report) -> list[str]:
     return out
 
 
-def _matrix(rep: Report) -> list[str]:
+def _matrix(rep: "Report") -> list[str]:
     fingers = rep.table.fingers
     req = rep.requirements
     head = "".join(f"<th>{_e(f)}<br><span class='tag'>{_e(describe(req.fingers[f]))}</span></th>" for f in fingers)

@@ -7,10 +7,15 @@ same actions (Grasp12 across f1 and f2, as the paper sets it).
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import textwrap
 
 from .constraints import WORDS
-from .reports import Report, describe, grouped, summary, unmet_by
+from .wording import describe, grouped, summary, unmet_by
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .reports import Report
 from .table import Row, TableOne
 
 Cell = tuple[str, int]  # text, columns spanned
@@ -120,7 +125,7 @@ def table_rows(table: TableOne) -> list[list[Cell]]:
 # ------------------------------------------------------------------ text
 
 
-def text_report(rep: Report, width: int = 88) -> str:
+def text_report(rep: "Report", width: int = 88) -> str:
     t = rep.table
     out = [*_wrap(f"{t.task}: {t.description}" if t.description else t.task, width, "", "  "), ""]
     out.append("Table I. Primitive actions assigned to the fingers in each action state")
@@ -150,7 +155,7 @@ def text_report(rep: Report, width: int = 88) -> str:
     return "\n".join(line.rstrip() for line in out) + "\n"
 
 
-def _requirements_text(rep: Report, width: int) -> list[str]:
+def _requirements_text(rep: "Report", width: int) -> list[str]:
     req = rep.requirements
     out = ["Hand specification (Sec. V, Fig. 6)"]
     out.append(f"  independent fingers: {req.independent_fingers}")
@@ -169,7 +174,7 @@ def _requirements_text(rep: Report, width: int) -> list[str]:
     return out
 
 
-def _feasibility_text(rep: Report, width: int) -> list[str]:
+def _feasibility_text(rep: "Report", width: int) -> list[str]:
     fingers = rep.table.fingers
     rows: list[list[Cell]] = []
     for f in rep.feasibility:
@@ -198,7 +203,7 @@ def _md(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", "<br>")
 
 
-def markdown_report(rep: Report) -> str:
+def markdown_report(rep: "Report") -> str:
     t = rep.table
     req = rep.requirements
     out = [f"# Hand analysis: {t.task}", ""]
@@ -240,7 +245,7 @@ def markdown_report(rep: Report) -> str:
     return "\n".join(out).rstrip("\n") + "\n"
 
 
-def _feasibility_md(rep: Report) -> list[str]:
+def _feasibility_md(rep: "Report") -> list[str]:
     fingers = rep.table.fingers
     out = ["## Feasibility", "", "| hand | feasible | " + " | ".join(fingers) + " | unmet |",
            "| --- | --- | " + " | ".join("---" for _ in fingers) + " | --- |"]

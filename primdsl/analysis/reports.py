@@ -17,8 +17,9 @@ from typing import Iterable, Mapping
 
 from ..records import record
 from ..graphs.model import Graph
-from .model import Feasibility, FingerRequirement, HandRequirements, Reason
+from .model import Feasibility, HandRequirements
 from .table import TableOne
+from .wording import finger_dict, reason_dict, summary
 
 
 @record
@@ -52,8 +53,8 @@ class Report:
             "requirements": {
                 "independent_fingers": req.independent_fingers,
                 "independent_pairs": [list(p) for p in req.independent_pairs],
-                "fingers": {name: _finger_dict(need) for name, need in req.fingers.items()},
-                "reasons": [_reason_dict(r) for r in req.reasons],
+                "fingers": {name: finger_dict(need) for name, need in req.fingers.items()},
+                "reasons": [reason_dict(r) for r in req.reasons],
                 "summary": summary(self),
             },
             "feasibility": [f.model_dump(mode="json") for f in self.feasibility],
@@ -101,72 +102,3 @@ def report(doc, hands: Iterable | Mapping = ()) -> Report:
         choices = variants(table)
         answers = tuple(fit(choices, p, table.fingers) for p in profiles)
     return Report(table=table, requirements=requirements, feasibility=answers, graph=task_graph(doc))
-
-
-# ------------------------------------------------------------------ shared wording
-
-
-def _finger_dict(need: FingerRequirement) -> dict:
-    return {"fixed": need.fixed, "dof": need.dof, "plane": need.plane, "force_sensor": need.force_sensor,
-            "motion": need.motion, "reasons": [_reason_dict(r) for r in need.reasons]}
-
-
-def _reason_dict(r: Reason) -> dict:
-    return {"requirement": r.requirement, "state": r.state, "primitive": r.primitive, "text": r.text}
-
-
-def describe(need: FingerRequirement) -> str:
-    """'fixed to the palm (0 DOF), force sensor' / '2 DOF in the x-z plane, force sensor'."""
-    if need.fixed:
-        what = "fixed to the palm (0 DOF)"
-    else:
-        where = {"line": " along a line", "space": " in space", "plane": " in a plane", "none": ""}[need.motion]
-        if need.plane:
-            where = f" in the {need.plane[0]}-{need.plane[1]} plane"
-        what = f"{need.dof} DOF{where}"
-    return what + (", force sensor" if need.force_sensor else ", no force sensor")
-
-
-def summary(rep: Report) -> str:
-    """One sentence, as the paper ends Sec. V."""
-    req = rep.requirements
-    n = req.independent_fingers
-    parts = []
-    for name, need in req.fingers.items():
-        text = describe(need).replace(", force sensor", " with a force sensor").replace(", no force sensor", "")
-        parts.append(f"{name} {text}")
-    fingers = len(req.fingers)
-    head = (f"A hand for {rep.task} needs {fingers} finger{'s' if fingers != 1 else ''}, "
-            f"{n} of them moving independently")
-    return head + (": " + "; ".join(parts) + "." if parts else ".")
-
-
-def grouped(reasons: Iterable[Reason]) -> list[tuple[str | None, str]]:
-    """(requirement, line) with the states of equal reasons joined: 'Press1(f1) in B, C, D: ...'."""
-    groups: dict[tuple, list[str]] = {}
-    for r in reasons:
-        key = (r.requirement, r.primitive, r.text)
-        groups.setdefault(key, [])
-        if r.state is not None and r.state not in groups[key]:
-            groups[key].append(r.state)
-    out = []
-    for (requirement, primitive, text), states in groups.items():
-        where = f" in {', '.join(states)}" if states else ""
-        out.append((requirement, f"{primitive}{where}: {text}" if primitive else
-                    (f"{', '.join(states)}: {text}" if states else text)))
-    return out
-
-
-def unmet_by(f: Feasibility, fingers: Iterable[str]) -> dict[str, list[str]]:
-    """A hand's unmet requirements sorted by what they concern: 'hand', 'pairs' or a task finger."""
-    names = list(fingers)
-    out: dict[str, list[str]] = {"hand": [], "pairs": [], **{n: [] for n in names}}
-    for text in f.unmet:
-        owner = next((n for n in names if text.startswith(f"{n} needs ")), None)
-        if owner is not None:
-            out[owner].append(text)
-        elif " must move independently;" in text:
-            out["pairs"].append(text)
-        else:
-            out["hand"].append(text)
-    return out

@@ -23,8 +23,8 @@ from ..diagnostics import CheckError
 from ..primitives import BUILTINS, PrimitiveDef
 from ..records import record
 from ..passes.choice import ENV, choose_alternative
+from .constraints import ConstraintState, constraint_of
 
-ConstraintState = Literal["A", "B", "C"]
 
 
 @record
@@ -122,7 +122,6 @@ def _fixed_side(task: ir.Task, state: ir.State, action: ir.PrimitiveAction, prim
 
 def table_one(doc) -> TableOne:
     """Table I of a checked document (see the module docstring)."""
-    from .constraints import constraint_of
 
     task, prims, fingers = checked(doc)
     rows = []
@@ -149,3 +148,8 @@ def table_one(doc) -> TableOne:
                         uses=uses, constraint=constraint, constraint_why=constraint_why))
     plane = task.plane if task.plane in ("xy", "xz", "yz") else None
     return TableOne(task=task.name, description=task.description, plane=plane, fingers=fingers, rows=tuple(rows))
+
+
+def constraint_states(doc) -> dict[str, ConstraintState | None]:
+    """{STATE: "A" | "B" | "C"} for every action state of a checked document, in file order."""
+    return {row.state: row.constraint for row in table_one(doc).rows}

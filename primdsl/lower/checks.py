@@ -53,6 +53,14 @@ def check_program(program: P.Program, grasps: dict[str, list[GraspInfo]], *, mu:
     return sorted(sink.items, key=sort_key)
 
 
+def check_hand(program: P.Program, caps: dict[str, FingerCaps], hand_name: str | None = None) -> list[Diagnostic]:
+    """The hand-specific checks of a program (K004, K005) against a hand's `caps`."""
+    sink = Sink()
+    for st in program.states:
+        _hand(st, caps, hand_name or "the hand", sink)
+    return sorted(sink.items, key=sort_key)
+
+
 def _modes(st: P.PState, program: P.Program, sink: Sink) -> None:
     for f in program.fingers:
         row = st.fingers.get(f, {})
