@@ -1,4 +1,4 @@
-"""The benchmark suite: every ratio of issue 7 in one run, written to bench/results.md.
+"""The benchmark suite: every ratio the project tracks, in one run, written to bench/results.md.
 
     python bench/run.py [--quick] [--format text|json] [--trials N] [--towel-trials N]
                         [--out bench/results.md] [--json bench/results.json]
@@ -23,7 +23,7 @@ Measures, each as a ratio of two timings taken in this run on this machine:
   classified (`primdsl.sim.run.Summary.unclassified`). Cells run with two jobs.
 
 ``--quick`` (a few minutes): 20 cap and 6 towel trials per cell, fewer repetitions; the
-full run: 200 trials per cell (the issue's bar). The load average is recorded with the
+full run: 200 trials per cell. The load average is recorded with the
 numbers: the machine's two cores are shared, and every timing ratio suffers from other
 work on it.
 """

@@ -4,7 +4,7 @@
                           [--overhead-seeds 5] [--format text|json] [--out bench/towel_results.json]
                           [--quick]
 
-Measures, per hand, in one run (issue 5's targets in brackets):
+Measures, per hand, in one run (targets in brackets):
 
 * success over `--trials` randomised stacks (seeds S..S+N-1) with the 95 % Wilson
   interval and the failure classes with their seeds and source lines [>= 99 %];

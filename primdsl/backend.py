@@ -1,34 +1,14 @@
 """The backend protocol: what a compiled program needs from a hand.
 
-A backend is anything that can hold, push or comply with a fingertip along the three
-axes of the task frame, and report what the fingertips feel and where they are. The
-interpreter (`primdsl.interpreter`) is the only caller; it runs at the backend's control
-period, sends one `AxisCommand` per finger axis whenever a setpoint changes (at most once
-per period), and decides every guard from `force()` and `position()` alone.
-
-Ramps: a backend whose class sets ``follows_ramps = True`` moves a p or i setpoint on its
-own, at the command's `velocity` from its `position`, until its `goal` (see `AxisCommand`);
-the interpreter then sends a command only when a trajectory starts, ends or changes
-course (a few per state). A backend without the attribute holds what it is sent, and the
-interpreter sends every moving setpoint again each period.
-
-Conventions, fixed for every backend:
-
-* Units are SI: metres, newtons, seconds, kilograms. (Task files speak mm and N; the
-  compiler converts.)
-* Positions are fingertip contact-point positions in the task frame.
-* `force(finger)` is the force the fingertip *applies* to what it touches, in the task
-  frame: the same sign convention as a commanded force, so a finger commanded to
-  `f(-2 N)` along z that presses on a table reads about `(0, 0, -2)`.
-* The hand (palm, carried by an arm) is addressed as the pseudo-finger `HAND`; a backend
-  that cannot move its palm offers no axes for it.
-
-Optional hooks: a backend may define ``enter_state(name: str)`` (called when the program
-enters a state; useful for logging on a real robot, and how scripted stories follow the
-program) and ``stop()`` (called once at the end). The interpreter calls them if present.
-
-How a backend realises a finger is its own business: a finger fixed to the palm is moved
-by the arm, a finger with joints by its joints. The interpreter never asks.
+A backend holds, pushes or complies with each fingertip along the three task-frame axes
+and reports what the tips feel (`force`) and where they are (`position`); the interpreter
+(`primdsl.runtime.interpreter`), its only caller, sends `AxisCommand`s and decides every
+guard from those two readings alone. Conventions for every backend: SI units; positions
+of the fingertips' contact points in the task frame; `force(finger)` is the force the tip
+applies, signed as a commanded force; the palm is the pseudo-finger `HAND`. A backend
+that sets ``follows_ramps = True`` moves p and i setpoints itself (`AxisCommand.setpoint`);
+optional hooks ``enter_state(name)`` and ``stop()``. docs/api.md ("Write a backend for a
+real hand") is the full reference.
 """
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ A `Diagnostic` has a stable code (documented in docs/language.md and listed in `
 a severity, a message, a primary span, and optional notes pointing at related places.
 `render` prints the form every primdsl tool uses::
 
-    tasks/bad.prim:12:5: error[N001]: unknown primitive 'Serch'; did you mean 'Search'?
+    sheet.prim:12:5: error[N001]: unknown primitive 'Serch'; did you mean 'Search'?
        12 |     Serch3(f2)
           |     ^^^^^
 

@@ -6,7 +6,7 @@ control with a small stiffness along the pushing axis, the contact force along t
 shows a concavo-convex pattern, and "the last concave of the contact-force pattern is the
 gap between the top and lower towels".
 
-Method (after /work/shared/notes/towel_model.md): the samples are binned on a uniform grid
+Method: the samples are binned on a uniform grid
 of stroke position (`resolution`), smoothed by a moving average over `smooth` of travel,
 and the local minima of the smoothed force whose prominence is at least `prominence` are
 the *dips* (prominence as for peaks of the negated signal: the lower of the two highest

@@ -1,5 +1,5 @@
 """bench/run.py end to end at its smallest size: every measurement runs and the report
-names every key issue 7 asks for (the numbers themselves belong to bench/results.md)."""
+names every key it promises (the numbers themselves belong to bench/results.md)."""
 from __future__ import annotations
 
 import importlib.util

@@ -1,7 +1,7 @@
 """Per-tick cost of the interpreter's parts on the compiled towel episode, in situ
 (wrapped with perf_counter_ns timers, about 0.1-0.2 us a call of their own).
 
-    /work/venv/bin/python bench/dev/interp_profile.py [fig6_minimal|yaskawa_4f] [seeds...]
+    python bench/dev/interp_profile.py [fig6_minimal|yaskawa_4f] [seeds...]
 """
 import sys
 import time

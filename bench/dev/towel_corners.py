@@ -1,7 +1,7 @@
 """The compiled towel task at the corners of the scene's randomisation: each case
 overrides some `TowelParams` fields (towel_kit.PARAM_OVERRIDES) on a few seeds.
 
-    /work/venv/bin/python bench/dev/towel_corners.py [--hand fig6_minimal] [--seeds 3]
+    python bench/dev/towel_corners.py [--hand fig6_minimal] [--seeds 3]
 """
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 Ground truth is printed for development only (the program never sees it).
 
-    /work/venv/bin/python bench/dev/towel_debug.py --hand fig6_minimal --seed 0 [--task F]
+    python bench/dev/towel_debug.py --hand fig6_minimal --seed 0 [--task F]
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Physics options of the towel scene against the compiled episode: CPU seconds per trial
 (process time, less sensitive to other load than wall time) and success.
 
-    /work/venv/bin/python bench/dev/towel_options.py --hand fig6_minimal --seeds 0-5 \
+    python bench/dev/towel_options.py --hand fig6_minimal --seeds 0-5 \
         --opt tolerance=1e-6 --opt jacobian=dense --opt sleep=1
 """
 from __future__ import annotations

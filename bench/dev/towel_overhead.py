@@ -5,7 +5,7 @@ the backend share is slightly overstated) and reports, per tick, mj_step, the ba
 own work (step() minus mj_step, command, force, position), the run's on_tick hook and
 the interpreter (the rest of run_program).
 
-    /work/venv/bin/python bench/dev/towel_overhead.py [fig6_minimal|yaskawa_4f] [seeds...]
+    python bench/dev/towel_overhead.py [fig6_minimal|yaskawa_4f] [seeds...]
 """
 import sys
 import time

@@ -2,7 +2,7 @@
 longest stretch of the stroke without contact before the stack's top (what `end_distance`
 must exceed). Optionally saves the strokes as test fixtures.
 
-    /work/venv/bin/python bench/dev/towel_strokes.py --hand fig6_minimal --seeds 0-19 [--save DIR]
+    python bench/dev/towel_strokes.py --hand fig6_minimal --seeds 0-19 [--save DIR]
 """
 from __future__ import annotations
 

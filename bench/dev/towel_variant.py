@@ -1,7 +1,7 @@
 """Run the towel task with some of its lines rewritten (a variant in a temporary file):
 success, simulated and CPU seconds per trial, margins, on a few seeds per hand.
 
-    /work/venv/bin/python bench/dev/towel_variant.py --seeds 0-9 \
+    python bench/dev/towel_variant.py --seeds 0-9 \
         --sub 'param v_stroke = 20 mm/s=>param v_stroke = 25 mm/s'
 """
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """`Report`: Table I, constraint states, requirements and feasibility of one task, in four formats.
 
 `report(doc, hands)` gathers everything `primdsl report` prints; `Report.to_json()` is the
-stable JSON of the issue (keys `task`, `table`, `constraint_states`, `requirements` with
+stable JSON (keys `task`, `table`, `constraint_states`, `requirements` with
 `independent_fingers` and `fingers`, `feasibility`; further keys may be added, these stay),
 `to_text()` fits a terminal (88 columns), `to_markdown()` and `to_html()` (one
 self-contained file with the state graph as inline SVG) are for documents.

@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "compile": ("primdsl.cli.compile", "print the IR, the program or its p/f tables"),
     "schema": ("primdsl.cli.schema", "print the JSON Schema of the IR or of programs"),
     "dryrun": ("primdsl.cli.dryrun", "step the program with no physics, following a sensor story"),
+    "exec": ("primdsl.cli.exec", "run the program once on a registered backend (a real hand's driver)"),
     "report": ("primdsl.cli.report", "Table I, hand requirements and feasibility of a task"),
     "graph": ("primdsl.cli.graph", "the task's action-state graph as DOT, Mermaid or SVG"),
     "hand": ("primdsl.cli.hand", "hand profiles"),

@@ -1,37 +1,10 @@
-"""Fault injection for trial sweeps: ``primdsl run --faults PROFILE``.
+"""Fault injection for trial sweeps (``primdsl run --faults PROFILE``): sensor noise, bias and
+dropped samples, fingertip slip, object pose and friction errors.
 
-A *fault profile* (`FaultProfile`) names what is injected and how much; profiles live in
-a TOML file (`DEFAULT_FILE`, shipped as ``primdsl/sim/faults.toml``; ``--fault-file``
-names another). ``none`` injects nothing; ``default`` is the documented default (see
-docs/reliability.md). Faults come on top of each scene's own randomisation.
-
-Per trial, `draw(profile, seed)` makes a `FaultDraw`: every random quantity of that trial's
-faults, from ``numpy.random.SeedSequence([FAULT_SEED, seed])`` alone (three spawned
-streams: static draws, the per-tick sensor stream, the slip schedule), so the same seed
-and profile give the same faults whatever else runs, and changing one kind of fault
-leaves the draws of the others as they were. The runner applies a draw in three places,
-none of which edits a scene or the backend:
-
-* `apply_scene(scene_name, scene, d)` before the model is built: the object's pose error
-  and friction change, through the scene's parameters (`SCENE_ADAPTERS`: the bottle's
-  ``offset`` and ``friction``, the towel stack's ``dx``/``dz`` and ``friction``; the
-  stack has no y offset, its y error is not applied);
-* `apply_hand(hand, d)`: the fingertips' friction change (`SimHand` is rebuilt);
-* `FaultyBackend(backend, d)`, the backend the program runs on:
-
-  - sensor faults (noise, bias, dropped samples) on `force()` of every finger that
-    senses force. With any of them on, every sensing finger's reading is computed once
-    per tick (after `start` and after each `step`): ``raw + bias + noise``, or, for a
-    dropped sample, the previous tick's reading again. Readings do not depend on which
-    fingers the program happens to read;
-  - fingertip slip: a Poisson schedule per used finger; during an event (``slip_duration``)
-    that fingertip's contacts have ``slip_friction`` times their friction. The tip geom is
-    given the highest geom priority and the scaled friction of whatever governed its
-    contacts before (the tip's own, or that of a higher-priority object such as the cap;
-    the two share solref/solimp in the shipped scenes), so only that finger slips.
-
-`FaultDraw.record()` is what the per-trial JSON carries under ``faults``: the drawn values
-and the counts of dropped samples and slip events.
+Profiles live in a TOML file (`DEFAULT_FILE`); `draw(profile, seed)` makes every random
+quantity of a trial's faults from the seed alone, and the runner applies a draw through
+`apply_scene`, `apply_hand` and `FaultyBackend`, none of which edits a scene or the
+backend. docs/models.md ("Faults") has the details.
 """
 from __future__ import annotations
 

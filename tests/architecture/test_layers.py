@@ -14,7 +14,7 @@ PACKAGE = ROOT / "primdsl"
 
 #: lowest first; a module may import its own layer's modules and those of the layers below
 LAYERS: tuple[frozenset[str], ...] = (
-    frozenset({"names", "records", "source", "diagnostics", "codes", "units", "ir", "graphs", "patterns",
+    frozenset({"names", "records", "registry", "source", "diagnostics", "codes", "units", "ir", "graphs", "patterns",
                "stdlib", "grammar", "hand_profiles"}),
     frozenset({"syntax", "formatter", "primitives", "hands"}),
     frozenset({"passes", "loader", "build"}),

@@ -1,57 +1,9 @@
 """The child-proof bottle scene (Michelman & Allen, Section 3): press, turn, pull, lift.
 
-A bottle stands on a table; its cap sits on it on two joints relative to the bottle, a
-slide ``cap_lift`` along the bottle axis and a hinge ``cap_turn`` about it. What the cap
-may do is switched at run time, from the cap's own physics state, in `after_step`:
-
-``locked``
-    The hinge is held by a joint equality (``cap_lock``) at the angle it was locked at;
-    the slide is sprung: it rests on its upper stop (the seated position, 0) under a
-    spring preload and travels down when pressed.
-``unlocked``
-    The lugs are disengaged: entered when the cap is pressed below ``press_depth``, which
-    quasi-statically takes a downward push of `CapParams.unlock_force` on the cap (the
-    cap's own weight is not part of it). The hinge turns (against `thread_torque`
-    friction). Letting go of the press (the cap rising back above
-    ``press_depth - relock_hysteresis``) before `LUG_ANGLE` is reached locks the hinge
-    again where it is, so the lugs must be passed in presses (paper: "pressed down and
-    rotated counterclockwise approximately a quarter turn").
-``threaded``
-    Entered when the hinge passes `LUG_ANGLE`. The spring is switched off and a joint
-    equality (``cap_thread``) couples rise to turn, ``z = a0 + pitch * theta / 2 pi``,
-    with ``a0`` taken at that instant so nothing jumps. The cap turns counter-clockwise
-    seen from above (positive ``cap_turn``) to rise; it cannot be pulled off.
-``free``
-    Entered when the cap has turned `CapParams.turns_to_free` turns in the thread. The
-    thread equality is switched off, the slide's lower stop is set where the cap is (it
-    rests on the bottle's thread), its upper stop far above: the cap lifts off with
-    nothing but its weight (and the fingers) on it.
-
-The transitions are one-way except ``unlocked -> locked``; `set_stage` makes the same
-switch on demand (constructed states for tests). What keeps a 10 g cap within its
-constraints: armature on both joints (0.2 kg on the slide until free, 2e-4 kg m^2 on the
-hinge), constraint solref of twice the timestep, and impedance 0.9999 on the
-equalities (see `_SOLIMP_EQ`): the thread gives ~3 um per N, the lock holds any torque
-two pads can apply.
-
-The bottle stands in a laterally compliant holder (x/y slides, `MOUNT_STIFFNESS`): a
-grasp force applied by F1 then reaches F0, the position-held fixed surface, as in a
-free object (with a rigidly held cap F0 would feel only its own contact preload and
-slip when pressing). The cap's geom outranks the fingertips (priority 2 > the rig's 1),
-so the sampled `friction` and the cap's contact solref/solimp are the ones in force.
-The scene sets the elliptic friction cone and impratio 10 (pads slip under a press at
-the defaults).
-
-Task frame (nominal; the true cap is offset by `CapParams.offset`): origin at the centre
-of the cap's top face, z up along the bottle axis; F0 approaches from -y (touches task
-face 1, outward normal -y) and is the fixed surface, F1 from +y (task face 2, normal +y)
-and applies the grasp force along -y; task face 3 is the top (+z). A counter-clockwise
-turn seen from above unscrews: F0 moves +x by r*theta, F1 moves -x by r*theta.
-
-The verdict reads only the physics: the cap's stage and height and which bodies touch
-it (any two bodies not of this scene pressing from opposite sides count as the pads).
-Ground truth for tests and harnesses: `CapScene.stage`, `cap_height`, `cap_angle`,
-`turns_to_free`, `transitions`. The hand for this scene is `cap_hand()`.
+A bottle in a laterally compliant holder; its cap on a slide and a hinge whose stage
+(locked, unlocked, threaded, free) is switched from the cap's own physics in `after_step`.
+The verdict reads only the physics. docs/models.md ("The child-proof bottle") describes the
+mechanism, its constants and the task frame.
 """
 from __future__ import annotations
 

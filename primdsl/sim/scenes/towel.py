@@ -1,43 +1,8 @@
 """The towel-stack scene of Nagata & Yamanobe: pick the top towel off a stack of folded towels.
 
-Model (slab + hinged flap, after /work/shared/notes/towel_model.md). Towel k (0 = bottom)
-of thickness H_k is two rigid bodies:
-
-* a free *slab*: the front part, a full-thickness box from the hinge line to the front
-  face; its body frame sits on the hinge line (top face, ``flap_length`` in front of the
-  back edge);
-* a child *flap*: the back part, hinged to the slab about +y on that line (positive angle
-  lifts the back), a full-thickness box that stops a quarter H short of the fold, and the
-  fold itself, a capsule of radius H/2 along y whose back extremity is the stack's back edge.
-  The hinge has a weak spring (`hinge_stiffness`, rest angle 0) and dry friction
-  (`frictionloss`, `fold_friction` newtons at the fold): the cloth's internal friction keeps
-  a fold in place under the gentle stroke of Search (0.5 N) but lets it open under Insert
-  (1-3 N), and a lifted fold stays where it was put. Without it the stroke lifts every fold
-  above the finger and the pattern is lost; a spring preload instead tilts the slab.
-
-Options: elliptic cones, `IMPRATIO` 100 (at 10 the stack creeps millimetres under the
-sustained pushes of Search and Insert), sparse Jacobian, sleeping islands (a still stack
-that no finger touches is skipped); 1 ms step, `implicitfast`.
-Contacts: flap boxes touch only fingertips (contype 2, conaffinity 0; the rig's tips have
-both bits), the flaps rest on their folds, which halves the contacts (and the step time).
-The folds stacked on each other make the concavo-convex back face (task face 3): a crest
-at each towel's mid-height and a concave cusp (the *gap*) where two folds touch. A finger
-inserted into the top gap lifts the top flap about its hinge instead of shoving the stack,
-and a pinch on the flap lifts the whole top towel (the hinge's upper stop drags the slab).
-
-Task frame (nominal; the true stack is offset by ``(dx, 0, dz)``): origin at the centre of
-the upper back edge of the stack, +x into the stack (depth), +z up, y along the edge.
-Task faces: 1 = upper face of the top towel (normal +z), 2 = lower face of the top towel
-(normal -z), 3 = back side of the stack (normal -x).
-
-Lifecycle: `bind` lets the stack settle for `SETTLE_TIME` with the hand held at home and
-takes the reference state there; `after_step` tracks, every `TRACK_EVERY` steps, the
-largest displacement of any lower towel body and the largest rise of the top towel's
-centre of mass, and when (physics time) a lower towel first moved `LOWER_TOLERANCE`,
-the top towel was highest, and a lifted towel fell `SLIP_DROP` below its highest (for
-the kit to name the program state it happened in). `verdict` reads only the physics
-(see `TowelScene.verdict`).
-Fingertip geoms are recognised by the rig's naming convention (``tip_*``).
+Each towel is a free slab and a hinged flap whose folds make the concavo-convex back face
+(task face 3) that Search strokes. The verdict reads only the physics. docs/models.md
+("The towel stack") describes the model, its options, the task frame and what is tracked.
 """
 from __future__ import annotations
 

@@ -1,0 +1,73 @@
+"""Named tables that other packages extend: `Registry(group)` holds entries registered in
+code (`register`) and, loaded on first lookup, those a package announces in the Python
+entry point group `group` of its metadata. primdsl's extension points are registries of
+this kind (see docs/architecture.md)."""
+from __future__ import annotations
+
+from typing import Generic, Iterator, TypeVar
+
+T = TypeVar("T")
+
+
+class RegistryError(LookupError):
+    """An unknown name, or an entry point that cannot be loaded; the message says which."""
+
+
+class Registry(Generic[T]):
+    def __init__(self, group: str, what: str) -> None:
+        self.group = group  # entry point group, e.g. "primdsl.backends"
+        self.what = what  # what an entry is, for messages ("backend")
+        self._entries: dict[str, T] = {}
+        self._origin: dict[str, str] = {}
+        self._pending: dict[str, object] | None = None  # entry points not loaded yet
+
+    def register(self, name: str, entry: T, *, origin: str = "primdsl", replace: bool = False) -> T:
+        """Add `entry` under `name`; a second entry of one name is an error unless `replace`."""
+        if not replace and name in self._entries:
+            raise RegistryError(f"{self.what} {name!r} is registered already (by {self._origin[name]})")
+        self._entries[name] = entry
+        self._origin[name] = origin
+        return entry
+
+    def _discover(self) -> dict[str, object]:
+        if self._pending is None:
+            from importlib.metadata import entry_points
+
+            self._pending = {ep.name: ep for ep in entry_points(group=self.group) if ep.name not in self._entries}
+        return self._pending
+
+    def get(self, name: str) -> T:
+        """The entry of `name`, loading its entry point if a package announced it."""
+        if name in self._entries:
+            return self._entries[name]
+        ep = self._discover().pop(name, None)
+        if ep is None:
+            known = ", ".join(self.names()) or "none"
+            raise RegistryError(f"unknown {self.what} {name!r}; known: {known}")
+        try:
+            entry = ep.load()  # type: ignore[attr-defined]
+        except Exception as exc:  # a broken plugin is a message, not a traceback
+            raise RegistryError(f"{self.what} {name!r} of {ep.value} cannot be loaded: "  # type: ignore[attr-defined]
+                                f"{type(exc).__name__}: {exc}") from None
+        dist = getattr(getattr(ep, "dist", None), "name", None)
+        return self.register(name, entry, origin=f"{dist or ep.value} (entry point)")  # type: ignore[attr-defined]
+
+    def names(self) -> list[str]:
+        """Every name: registered ones in order, then those announced and not loaded yet."""
+        return [*self._entries, *sorted(self._discover())]
+
+    def origin(self, name: str) -> str:
+        """Where an entry comes from: 'primdsl', a package's name, or a module path."""
+        if name not in self._entries:
+            self.get(name)
+        return self._origin[name]
+
+    def __contains__(self, name: object) -> bool:
+        return isinstance(name, str) and (name in self._entries or name in self._discover())
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.names())
+
+    def forget_discovered(self) -> None:
+        """Look at the installed packages' entry points again on the next lookup."""
+        self._pending = None

@@ -1,0 +1,68 @@
+"""`primdsl.records.record` behaves as `dataclasses.dataclass` does for what primdsl uses."""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from primdsl.records import record
+
+
+@record
+class Point:
+    x: float
+    y: float = 0.0
+    tags: list = dataclasses.field(default_factory=list, compare=False)
+
+
+@record(frozen=False, kw_only=False)
+class Box:
+    name: str
+    size: float = 1.0
+
+
+def test_construction_defaults_and_factories() -> None:
+    p = Point(x=1.0)
+    assert (p.x, p.y, p.tags) == (1.0, 0.0, [])
+    assert Point(x=1.0).tags is not p.tags  # a new list each time
+    with pytest.raises(TypeError, match="keyword arguments only"):
+        Point(1.0)
+    with pytest.raises(TypeError, match="missing argument 'x'"):
+        Point()
+    with pytest.raises(TypeError, match="unexpected"):
+        Point(x=1.0, z=2.0)
+
+
+def test_positional_when_asked() -> None:
+    b = Box("a", 2.0)
+    assert (b.name, b.size) == ("a", 2.0)
+    with pytest.raises(TypeError, match="two values"):
+        Box("a", name="b")
+    b.size = 3.0  # not frozen
+    assert b.size == 3.0 and Box.__hash__ is None
+
+
+def test_equality_hash_and_frozen() -> None:
+    assert Point(x=1.0, tags=[1]) == Point(x=1.0, tags=[2])  # compare=False
+    assert Point(x=1.0) != Point(x=2.0)
+    assert hash(Point(x=1.0)) == hash(Point(x=1.0))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        Point(x=1.0).x = 2.0
+
+
+def test_the_dataclasses_module_sees_a_dataclass() -> None:
+    p = Point(x=1.0, y=2.0)
+    assert dataclasses.is_dataclass(p)
+    assert [f.name for f in dataclasses.fields(p)] == ["x", "y", "tags"]
+    assert dataclasses.replace(p, y=5.0) == Point(x=1.0, y=5.0)
+    assert dataclasses.asdict(p) == {"x": 1.0, "y": 2.0, "tags": []}
+    assert repr(p) == "Point(x=1.0, y=2.0, tags=[])"
+
+
+def test_pydantic_accepts_it_as_a_field() -> None:
+    import pydantic
+
+    class Holder(pydantic.BaseModel):
+        point: Point
+
+    assert Holder(point={"x": 1.0}).point == Point(x=1.0)
