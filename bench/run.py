@@ -1,7 +1,7 @@
 """The benchmark suite: every ratio the project tracks, in one run, written to bench/results.md.
 
     python bench/run.py [--quick] [--format text|json] [--trials N] [--towel-trials N]
-                        [--out bench/results.md] [--json bench/results.json]
+                        [--out FILE.md] [--json FILE.json]
 
 Measures, each as a ratio of two timings taken in this run on this machine:
 
@@ -23,7 +23,8 @@ Measures, each as a ratio of two timings taken in this run on this machine:
   classified (`primdsl.sim.run.Summary.unclassified`). Cells run with two jobs.
 
 ``--quick`` (a few minutes): 20 cap and 6 towel trials per cell, fewer repetitions; the
-full run: 200 trials per cell. The load average is recorded with the
+full run: 200 trials per cell. Only a full run writes the committed bench/results.md and
+bench/results.json; a quick or smaller run writes into bench/out/ (not committed). The load average is recorded with the
 numbers: the machine's two cores are shared, and every timing ratio suffers from other
 work on it.
 """
@@ -335,9 +336,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials", type=int, help="trials per success cell (default 200, --quick 20 cap / 6 towel)")
     ap.add_argument("--towel-trials", type=int, help="trials per towel cell (default: --trials)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results.md")
-    ap.add_argument("--json", type=Path, default=ROOT / "bench" / "results.json")
+    ap.add_argument("--out", type=Path, help="the Markdown report (default: bench/results.md for a full run, "
+                    "bench/out/results.md for --quick or fewer trials: only a full run writes the committed one)")
+    ap.add_argument("--json", type=Path, help="the JSON of the numbers (default beside --out's)")
     a = ap.parse_args(argv)
+    full = not a.quick and a.trials is None and a.towel_trials is None
+    folder = ROOT / "bench" / ("" if full else "out")
+    folder.mkdir(parents=True, exist_ok=True)
+    a.out = a.out or folder / "results.md"
+    a.json = a.json or folder / "results.json"
     m = measure(a.quick, a.trials, a.towel_trials, a.seed)
     a.out.write_text(markdown(m), encoding="utf-8")
     a.json.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
