@@ -16,6 +16,7 @@ from pathlib import Path
 import primdsl
 from primdsl.analysis import hand_mapping
 from primdsl.hands import Finger, HandProfile
+from primdsl.hands.profile import Arm
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -27,6 +28,7 @@ def big_hand(n: int) -> HandProfile:
                 Finger(name="mover", joints=("m1", "m2"), dof=2, motion="xz", sensing="ft6", source="fig6 finger 2")]
     coupled = [(f"d{i}", f"d{i + 1}") for i in range(0, n - 3, 8)]
     return HandProfile(name=f"hand{n}", title="synthetic", kind="multi_fingered", source="bench",
+                       arm=Arm(name="an arm", control="position", source="bench"),
                        finger=fingers, coupled=coupled)
 
 

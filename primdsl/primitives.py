@@ -208,7 +208,7 @@ BUILTINS: dict[str, PrimitiveDef] = {
         ),
         PrimitiveDef(
             "Grasp", "grasp an object between actors",
-            needs_force=False, dof=1, motion="line", arm=False, env=True, min_actors=1, max_actors=None,
+            needs_force=True, dof=1, motion="line", arm=False, env=True, min_actors=1, max_actors=None,
             lowering="grasp", one_way=True, builtin=True,
         ),
         PrimitiveDef(

@@ -20,7 +20,9 @@ command) costs nothing; the report path never imports mujoco, numpy or matplotli
 """
 from __future__ import annotations
 
+import sys
 from importlib import import_module
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 _WHERE = {
@@ -62,3 +64,19 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_WHERE))
+
+
+class _Package(ModuleType):
+    """The package, whose name `task_graph` stays the function even after its module of the
+    same name is imported (the import system binds a submodule to its parent's attribute)."""
+
+    @property
+    def task_graph(self):  # noqa: D401 - the function, loaded on first use
+        return import_module(f"{__name__}.task_graph").task_graph
+
+    @task_graph.setter
+    def task_graph(self, value: Any) -> None:  # the import system's binding of the submodule
+        pass
+
+
+sys.modules[__name__].__class__ = _Package

@@ -1,43 +1,28 @@
 """Hand requirements derived from a task (Nagata & Yamanobe, Sec. V), in general.
 
-Everything here reads Table I (the alternative `choose_alternative` picks in each state)
-and the properties of the primitive library (`needs_force`, `dof`, `motion`, `arm`,
-`one_way`); nothing knows a particular task. The rules:
+Table I (the alternative `choose_alternative` picks in each state) and the primitive
+library's properties (`arm`, `one_way`) decide which fingers may be fixed; the task's
+lowered program decides what each finger must do (`needs`). Nothing knows a task. Rules
+(docs/analysis.md, "Hand requirements", gives them in full):
 
-1. **Independent fingers**: the largest number, over action states, of isolation groups
-   that contain fingers. `independent_pairs` are the pairs of fingers that sit in different
-   groups of some state.
-2. **Force sensing**: a finger needs a force sensor when a primitive it takes part in
-   needs force information (`needs_force`).
-3. **Fixed fingers**: a set F of fingers may be fixed to the palm when, for every finger f
-   in F, every primitive action f takes part in can be realised by the arm (`arm`) or is a
-   one-way primitive (`one_way`) with another finger of its actors not in F (f is the fixed
-   side, that finger moves; when the task names the fixed side, `set Grasp { fixed = palm }`,
-   only that actor can be it), and in no state do two groups rely on the arm (a group relies
-   on the arm when a finger of F realises one of its actions by the arm: the arm moves the
-   whole hand, so it serves one group at a time). The arm realises an action only in a
-   state where the environment constrains the target (State A or B, Sec. III.A): when only
-   the fingers hold it (State C), moving the arm moves the target with the hand, so no
-   finger can act on it by arm motion. A one-way action is realised as one-way
-   when it can be, by the arm otherwise. Of the valid sets the analysis takes the largest,
-   then the one that leaves the fewest DOF to the moving fingers, then the earliest fingers
-   in declaration order (`fixed_sets` lists all valid sets in that order; the search is
-   exhaustive over the fingers that may be fixed alone, up to `SEARCH_BUDGET` subsets, then
-   greedy).
-4. **DOF and plane** of a moving finger: the most its primitives need (`dof`, and `motion`
-   none < line < plane < space; "plane" is the task plane), where the actions it does at
-   once, in one state, add up (Grasp12 and Lift3 together: a line and a line, 2 DOF in a
-   plane; Michelman's press-and-turn, Grasp + Press + Roll: 3 DOF in space; the sum is
-   capped at 3 DOF, or the largest single need when that is more). A one-way primitive done against
-   a fixed finger needs one DOF and one motion level more from each moving finger (it must
-   approach and close: Grasp, 1 DOF along a line, becomes 2 DOF in the plane). A finger that
-   cannot be fixed needs at least 1 DOF.
-5. Every requirement carries its `Reason`s: the state and primitive action behind it.
+1. **Independent fingers**: the most isolation groups with fingers in one action state;
+   `independent_pairs` are the pairs of fingers in different groups of some state.
+2. **Force sensing**: where the program gives a finger's axis `f` or `i` mode or a
+   condition reads its force.
+3. **Fixed fingers**: a set F may be fixed to the palm when every primitive action of each
+   finger of F is arm motion where the environment holds the target (State A or B) or
+   one-way with a moving partner (the task may name the fixed side), and no state has two
+   groups relying on the arm. The largest valid set wins, then the fewest DOF left, then
+   declaration order (`fixed_sets`; exhaustive up to `SEARCH_BUDGET` subsets, then greedy).
+4. **DOF and plane**: the task axes the program drives a moving finger along (a fixed
+   finger's motions ride on the arm, and a moving finger must follow the arm's motion in
+   the states where it carries one); without a program (states from the command line),
+   the primitives' declared `dof` and `motion`, actions done at once adding up.
+5. **Reasons**: every requirement names the states, axes and actions behind it.
 
-What holds: for a fixed set F, the requirements of a task never shrink when a state is
-added (more uses only raise maxima and add sensors and pairs); a set valid for a task is
-valid for the task without one of its states; hence independent fingers, sensor fingers,
-pairs and (moving fingers, total DOF) of the chosen set never decrease when a state is added.
+What holds: for a fixed set F, adding a state never shrinks the requirements; a set valid
+for a task is valid without one of its states; so the chosen set's requirements grow with
+the task (tests/analysis/test_analysis_properties.py).
 """
 from __future__ import annotations
 

@@ -1,51 +1,24 @@
 """Can a hand realise a task? Map task fingers onto hand fingers and check every requirement.
 
-`feasibility` searches the assignments of task fingers to distinct hand fingers (a
-depth-first search with bounds, as good as trying every permutation; see `_search`: a
-1,000-finger hand takes well under a second) for one that meets every requirement of
-`HandRequirements`:
+`feasibility(requirements, profile)` looks for the assignment of task fingers to distinct
+hand fingers (or the palm, `PALM`: a fixed surface for one task finger that may be fixed and
+needs no sensor) that meets every requirement: DOF and the task axes the program drives the
+finger along (`covers`), force sensing (``ft6``, ``tactile``, ``joint_torque``), the force
+the program commands (``max_force``), fingers of independent pairs not coupled, enough
+independent finger groups, and an ``[arm]`` where the program moves the hand or a fixed
+finger must ride on it. docs/hands.md, "Feasibility", gives every rule and its words.
 
-- DOF: a task finger that may be fixed is met by any hand finger, a fixed one included;
-  otherwise the hand finger needs at least `dof` actuated DOF, and its motion must span
-  the task axes the program drives the finger along (`FingerRequirement.axes`: ``3d``
-  spans x, y and z, a planar finger its two axes, a ``line`` finger its axis, a fixed
-  finger none; with `task_plane`, a planar requirement is met by a finger spanning that
-  plane instead); a requirement without axes (states checked without a program) needs
-  its plane spanned, and motion in space a ``3d`` finger;
-- force: the hand finger's ``max_force`` (when the profile gives one) is at least the
-  largest force the program commands on the task finger;
-- force sensing: ``ft6``, ``tactile`` and ``joint_torque`` give force information,
-  ``motor_current`` and ``none`` do not (see `primdsl.hands.profile.FORCE_SENSING`);
-- every pair in `independent_pairs` lands on hand fingers that are not coupled;
-- the hand has at least `independent_fingers` groups of independently moving fingers.
+Guarantees: the answer is deterministic and the same as trying every permutation: the least
+(unmet requirements, -fingers of the same name or alias, surplus DOF, palm used), the first
+in profile order among equals (`_search`, a bounded depth-first search; a 1,000-finger hand
+takes well under a second). `mapping` is set exactly when the hand is feasible; otherwise
+`near_miss` (None only when the task has more fingers than the hand), `unmet` in words and
+`suggestions`.
 
-The hand's palm is a candidate too (`PALM`, named "palm", unless the profile has a finger
-of that name): a fixed surface without sensing that one task finger may map onto when it
-may be fixed and needs no force sensor; used, it counts as one more independent finger.
-Real fingers win ties against the palm.
-
-Guarantees: the answer is deterministic. Among the assignments meeting everything it takes
-the one that maps the most task fingers onto hand fingers of the same name (or a usual
-alias: thumb ~ th, index ~ ff, ...), then the fewest surplus DOF, then the first in profile
-order; when none does, it reports the near miss (fewest unmet requirements, then the same
-order) as `near_miss`, its unmet requirements in words naming the task finger, what it needs
-and what the hand lacks, and suggestions that would make the hand fit. `mapping` is set
-exactly when the hand is feasible; `near_miss` is None then, and also when the task has
-more fingers than the hand.
-
-`feasibility_all(doc, profiles)` runs it for a task over several profiles. For each profile
-the requirements with the preferred set of fixed fingers (`derivation.fixed_sets(...)[0]`)
-are tried first; when the hand does not meet them, the other valid sets of fixed fingers
-are tried in order (fewer fingers fixed means fewer DOF for the fingers that grasp against
-them: a hand with two independent 1-DOF jaws cannot grasp against a fixed finger, but can
-grasp with both moving). The first set the hand meets wins and `notes` says which; when none
-does, the answer (`near_miss`, `unmet`, `suggestions`) is that of the preferred set. So a
-hand is feasible exactly when some valid set of fixed fingers (within
-`derivation.MAX_SETS`) gives requirements it meets, and since a set valid for a task stays
-valid, with requirements no larger, when a state is removed, a hand feasible for a task is
-feasible for the task without any one of its states.
-
-`hand_mapping(doc, hand)` is the one-hand form the lowering uses (`compile --hand`).
+`feasibility_all(doc, profiles)` tries, per hand, the preferred set of fixed fingers, then
+the other valid sets (`derivation.MAX_SETS` at most); the first the hand meets wins and
+`notes` says which. `hand_mapping(doc, hand)` is the one-hand form `compile --hand` and
+`run` use, with the requirements the mapping meets.
 """
 from __future__ import annotations
 

@@ -1,34 +1,23 @@
 """What the compiled program asks of each task finger: axes, force sensing, force.
 
-The hand requirements (`derivation`) take a finger's DOF, plane and force sensing from
-here, so that the report says what `compile --hand` and `run` will ask of the hand. This
-module reads only the program's data model (`Program`, `PState`, `AxisProgram`, guards and
-activities); it never lowers anything itself: the API passes it the lowered program.
+The requirements (`derivation`) take a finger's DOF, plane and force sensing from here, so
+the report says what `compile --hand` and `run` will ask of the hand. Only the program's
+data model is read (by fields and `kind` tags); nothing here lowers or imports the lowering.
 
-Rules, over every program state (action states, their steps, the acquisitions of a grasp,
-the transitions and the retries):
+Over every program state (action states, steps, acquisitions, transitions, retries):
 
-- an axis of a finger is **driven** in a state when the finger moves along it there
-  (a position or impedance target that is not "stay", a velocity, a search stroke, an
-  insert's dither), or when it is force-controlled (``f``) or impedance-controlled with a
-  reference force there. An axis the program only ever sets to one and the same constant
-  position, and never moves otherwise, is a *placement*: the arm puts the hand there once,
-  it needs no DOF. Holding (``p`` with no target) and a compliant hold (``i`` with neither
-  target nor force) drive nothing.
-- a finger fixed to the palm (the fixed set of the derivation, from Table I) drives its
-  axes through the arm: it needs no DOF; in the states where the arm carries it along an
-  axis, every other (moving) finger that the state gives that axis must move along it
-  itself to keep its place in the task frame (the rig's fingers act in the task frame).
-  `move hand` is the arm's own motion and asks nothing of a finger.
-- a finger needs a **force sensor** exactly where one of its axes is in ``f`` or ``i`` mode
-  or a condition of the state (its completion, a guard, an exit) reads its force
-  (``force(f)``, ``force(f, face)``, ``contact(f)``);
-- its **force** is the largest constant force the program commands on one of its axes in
-  ``f`` or ``i`` mode (what `compile --hand` checks against the hand's limit, K005).
+- an axis is **driven** where the finger moves along it (a target that is not "stay", a
+  velocity, a search stroke, an insert's dither) or is force-controlled, or impedance-
+  controlled with a reference force. An axis only ever set to one constant position is a
+  *placement* (the arm puts the hand there once). Holds drive nothing.
+- a finger of the fixed set drives its axes through the arm; where the arm carries it along
+  an axis, every moving finger of that state must move along it too (to keep its place).
+  `move hand` is the arm's own motion (`hand_moves`).
+- a **force sensor** is needed where an axis is in ``f`` or ``i`` mode or a condition reads
+  the finger's force; its **force** is the largest constant force commanded in ``f``/``i``.
 
-`PlaneClaim` diagnostics (`plane_claims`) check a declared task plane against the same
-notion of a driven axis: a finger driven along the axis normal to `plane` gets an error
-at the motion that drives it.
+`plane_claims` checks a declared task plane with the same notion of a driven axis: a finger
+driven along the plane's normal gets H010 at the motion.
 """
 from __future__ import annotations
 

@@ -1,40 +1,24 @@
 """Derive a hand profile from a MuJoCo MJCF model (`primdsl hand import MODEL.xml`).
 
-The model is compiled by MuJoCo itself (so defaults classes, includes and mesh folders
-resolve as in simulation) and read from the compiled arrays:
+The model is compiled by MuJoCo itself (defaults classes, includes and mesh folders resolve
+as in simulation) and read from the compiled arrays (docs/hands.md, "MJCF import"):
 
-- the palm is the first body, going down from the top of the subtree that holds the
-  actuated joints (or from the body given as `root`: only its subtree is imported), under
-  which two or more fingers start, or one moving finger that closes towards geometry of
-  the body itself (a fixed jaw); joints on the palm and above it (wrist, arm) are not
-  finger joints, and three or more actuated ones make the profile's ``[arm]``;
-- without a `root`, a model whose chains below the palm are not fingers is refused: one
-  that holds a palm of its own further down (arms that end in grippers or hands, a
-  humanoid's torso), or a floating base whose chains have five or more joints (legs); the
-  message lists the candidate palm bodies to pass as `root`;
-- a finger is a child subtree of the palm holding joints (or a jointless body that carries a
-  force sensor or is named like a finger, or a geom of the palm itself that a contact sensor
-  reads, as primdsl's sim rig builds them, or a geom of the palm that the one moving finger
-  closes towards: fixed fingers); subtrees closed into one loop by a connect/weld equality
-  (a four-bar linkage) are one finger; it is named from the common prefix of its body names;
-- joints driven by one actuator (its transmission: a joint, a tendon, ...), or tied by a
-  joint or tendon equality, form one coupling group, worth min(actuators, free joints) DOF;
-  fingers sharing a group are coupled (a parallel gripper's two jaws);
-- a finger's motion comes from its driven joint axes in the palm frame at qpos0; its sensing
-  from force/torque/contact (``ft6``), touch/tactile (``tactile``) and actuator-force
-  (``motor_current``) sensors on its bodies;
-- the palm is named by its body; the profile after the file, unless the model's name says
-  more (it holds the file's words and more, or the file's name is a generic one such as
-  ``hand`` or ``scene``); the hand is ``anthropomorphic`` when it has four or more fingers
-  and one of them, the thumb, opposes the others (at qpos0 it points at least 30 degrees
-  away from the others' mean direction, while they agree within half that), whatever the
-  fingers are called.
+- the palm is the first body, going down from the top of the subtree holding the actuated
+  joints (or from `root`), under which two or more fingers start, or one 1-DOF finger that
+  closes towards geometry of the body itself (a fixed jaw). Joints on the palm and above it
+  are not finger joints; three or more actuated ones are the profile's ``[arm]``;
+- without `root`, a robot whose chains below the palm are not fingers (palms of their own
+  further down; legs on a floating base) is refused, listing the candidate palms;
+- fingers are the palm's child subtrees with joints, jointless ones with a sensor or a
+  finger's name, palm geoms read by a contact sensor, fixed jaws; loops closed by a
+  connect/weld equality are one finger; couplings come from actuators and equalities, the
+  motion from the driven joint axes, the sensing from the sensors on the finger's bodies;
+- the palm is named by its body, the profile after the file unless the model's name says
+  more, the thumb is found by its opposition.
 
 Guarantees: `import_mjcf` returns a valid `HandProfile` or raises `ProfileError` with
-``file:line:`` messages (bad XML, XML that is not MJCF, models MuJoCo rejects, models with
-no actuators or no fingers, robots that are not a hand); it never lets a traceback out for
-a bad file, and `hand_import_main` leaves no temporary file behind whatever happens. mujoco
-and numpy are imported only when it is called.
+``file:line:`` messages; no traceback for a bad file; `hand_import_main` leaves no temporary
+file behind. mujoco and numpy are imported only when it is called.
 """
 from __future__ import annotations
 

@@ -1,35 +1,23 @@
 """From a hand profile and a task to the hand the simulation builds (`SimHand`).
 
-Three steps, each one function:
+* `hand_mapping(doc, profile)`: `primdsl.analysis.hand_mapping`'s answer (hand frame = task
+  frame): task finger -> hand finger, or what is missing, and the requirements it meets.
+* `hand_spec(profile, mapping, task_fingers, requirements)`: per task finger what the
+  hand gives it (`MappedFinger`); the profile's other fingers are listed as unused.
+* the scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`) returns the `SimHand`.
 
-* `hand_mapping(doc, profile)`: which hand finger realises which task finger, or why the
-  hand cannot do the task: `primdsl.analysis.hand_mapping`'s answer (the hand frame is
-  taken as the task frame), in the form the simulation needs.
-* `hand_spec(profile, mapping)`: per task finger what the profile gives it (`MappedFinger`:
-  axes, force sensing, force limit, friction); the profile's other fingers are listed
-  as unused.
-* the scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`): the scene decides the tip
-  geometry and where each tip waits; it returns the `SimHand`.
+What holds for a `HandSpec` built here (it builds what the mapping promised):
 
-What holds for a `HandSpec` built here:
+* a finger mapped to a 0-DOF hand finger has no axes: rigid on the palm, moved by the arm;
+* a moving finger gets the task axes its profile motion spans, at most its DOF of them, the
+  axes the program drives it along first (``3d`` -> x, y, z; ``xz`` -> x, z; a 1-DOF
+  finger in the y-z plane driven along z -> z; ``line`` -> its axis);
+* a task finger the analysis fixes, on a hand finger that cannot follow every axis the
+  program drives it along, has no axes when the hand has an arm: it rides on the arm (the
+  analysis finds a hand without an arm infeasible first);
+* ``force_sensing`` is the profile's; ``arm_axes`` is x, y, z with an ``[arm]``, else none.
 
-* a task finger mapped to a hand finger with 0 DOF (``motion = "fixed"``) has no axes: it
-  is rigid on the palm and moves only with the arm;
-* a moving finger gets the task-frame axes its profile motion spans, at most its DOF of
-  them, the axes the program drives it along first (`FingerRequirement.driven`): ``3d`` ->
-  x, y, z; a plane such as ``xz`` -> x, z (a 1-DOF finger in the y-z plane driven along z
-  gets z); ``line`` -> its axis (the hand frame is taken as the task frame, as the arm
-  would align it);
-* a task finger the analysis fixes to the palm whose hand finger cannot move along every
-  axis the program drives it along has no axes either, when the hand has an arm: all its
-  motions ride on the arm, as the mapping promised (without an arm the analysis finds the
-  hand infeasible first);
-* ``force_sensing`` is the profile's (``ft6``, ``tactile``, ``joint_torque`` sense force;
-  see `primdsl.hands.profile.FORCE_SENSING`); a finger without it reads zero force;
-* ``arm_axes`` is x, y, z when the profile has an ``[arm]``, else empty (the palm is fixed).
-
-This module imports neither mujoco nor numpy: the feasibility report of ``primdsl run``
-for a hand that cannot do the task goes through here without them.
+This module imports neither mujoco nor numpy.
 """
 from __future__ import annotations
 

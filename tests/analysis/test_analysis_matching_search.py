@@ -12,6 +12,7 @@ from primdsl.analysis import requirements
 from primdsl.analysis.matching import (PALM, _finger_shortfalls, _hand_wide, _needed, _pair_shortfalls, _same_name,
                                        feasibility)
 from primdsl.hands import Finger, HandProfile
+from primdsl.hands.profile import Arm
 
 MOTIONS = [("fixed", 0, None), ("line", 1, "x"), ("line", 1, "z"), ("xz", 2, None), ("xy", 2, None),
            ("3d", 3, None), ("3d", 2, None)]
@@ -85,6 +86,7 @@ def test_a_thousand_fingers_take_about_as_long_per_finger_as_a_hundred() -> None
         real = [Finger(name="a", dof=0, motion="fixed", sensing="ft6", source="t"),
                 Finger(name="b", joints=("b1", "b2"), dof=2, motion="xz", sensing="ft6", source="t")]
         return HandProfile(name="h", title="t", kind="multi_fingered", source="t", finger=decoys + real,
+                           arm=Arm(name="arm", control="position", source="t"),
                            coupled=[(f"d{i}", f"d{i + 1}") for i in range(0, n - 3, 10)])
 
     times = {}
