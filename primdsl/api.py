@@ -213,27 +213,36 @@ def lower_document(doc: Document, hand=None):
         return None, [d for d in doc.diagnostics if d.is_error]
     if hand is None:
         return doc.program, []
-    caps, name, diags = _hand_caps(doc, hand)
+    caps, name, diags, rigid = _hand_caps(doc, hand)
     if caps is None:
         return None, diags
-    found = check_hand(doc.program, caps, name)
-    return (None if any(d.is_error for d in found) else doc.program), diags + found
+    program = doc.program
+    if rigid and any(st.role == "acquire" for st in program.states):
+        # the hand holds these fingers rigid on its palm: their grasps close one-sided
+        from .lower import lower_task
+
+        program, found = lower_task(doc.scope, rigid=rigid)
+        if program is None:
+            return None, diags + found
+    found = check_hand(program, caps, name)
+    return (None if any(d.is_error for d in found) else program), diags + found
 
 
 def _hand_caps(doc: Document, hand):
-    """Task finger -> FingerCaps of the hand, through the feasibility mapping."""
+    """(task finger -> FingerCaps of the hand, hand name, diagnostics, task fingers the hand
+    holds rigid), through the feasibility mapping the analysis gives for the document's program."""
     from .lower import FingerCaps
 
     try:
         from .analysis import hand_mapping
     except ImportError:  # pragma: no cover - the analysis layer ships with primdsl
-        return None, None, [error("H001", "hand analysis is not available", None)]
-    result = hand_mapping(doc, hand)
+        return None, None, [error("H001", "hand analysis is not available", None)], frozenset()
+    result = hand_mapping(doc, hand, program=doc.program)
     if result.diagnostics:
-        return None, None, result.diagnostics
+        return None, None, result.diagnostics, frozenset()
     where = doc.task.span if doc.task is not None else None
     if result.mapping is None:
-        return None, result.hand, [error("H002", f"{doc.task.name} is not feasible on {result.hand}: " + "; ".join(result.unmet), where)]
+        return None, result.hand, [error("H002", f"{doc.task.name} is not feasible on {result.hand}: " + "; ".join(result.unmet), where)], frozenset()
     caps = {}
     for tf, hf in result.mapping.items():
         try:
@@ -241,7 +250,7 @@ def _hand_caps(doc: Document, hand):
             caps[tf] = FingerCaps(hf, finger.force_sensing, finger.max_force)
         except KeyError:  # the palm as a fixed surface: no sensing of its own
             caps[tf] = FingerCaps(hf, False, None)
-    return caps, result.hand, []
+    return caps, result.hand, [], result.rigid
 
 
 def program_json(program) -> str:

@@ -330,7 +330,8 @@ def _from_program(table: TableOne, f: str, fixed: frozenset[str], preferred: fro
     plane = "".join(axes) if len(axes) == 2 else None
     return FingerRequirement(fixed=not moving, dof=max(len(axes), 1 if moving else 0), plane=plane,  # type: ignore[arg-type]
                              force_sensor=bool(need.sensing), reasons=reasons, motion=motion,  # type: ignore[arg-type]
-                             axes=axes, max_force=need.max_force, driven=need.driven)
+                             axes=axes, max_force=need.max_force, driven=need.driven,
+                             carried=need.outside_acquisition if not moving else None)
 
 
 _VERBS = {"moves": "moves {f} along {a}", "force": "force-controls {f} along {a}",

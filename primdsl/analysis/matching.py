@@ -271,7 +271,8 @@ def _finger_shortfalls(name: str, requirement: FingerRequirement, finger: Finger
                 fix += (f", or turn the hand with its arm so that the finger's {_plane_words(finger.motion)} plane "
                         f"carries the task's motion (task_plane={finger.motion!r})")
             shortfalls.append(_Shortfall(f"{name} needs {want}; {lack}", fix))
-    if requirement.fixed and requirement.driven and profile.arm is None and not covers(finger, requirement.driven):
+    if (requirement.fixed and requirement.driven and profile.arm is None and not covers(finger, requirement.driven)
+            and (requirement.carried is None or requirement.carried)):
         shortfalls.append(_Shortfall(
             f"{name} is fixed and carried by the arm {_axes_words(requirement.driven)}; {profile.name} has no arm "
             f"and finger {finger.name} moves only {_motion_words(finger)}",
@@ -295,6 +296,14 @@ def _group_count(profile: HandProfile) -> int:
     """len(profile.finger_groups()), in linear time."""
     in_groups = {name for group in profile.coupled for name in group}
     return len(profile.coupled) + sum(1 for f in profile.fingers if f.name not in in_groups)
+
+
+def rigid(requirement: FingerRequirement | None, finger: Finger) -> bool:
+    """Whether the hand holds a task finger rigid on its palm: a fixed task finger on a hand
+    finger that cannot follow every axis the program drives it along (a 0-DOF finger, the
+    palm). Such a finger rides on the arm, and a grasp's acquisition closes only the other
+    side against it."""
+    return bool(requirement is not None and requirement.fixed and not covers(finger, requirement.driven or ()))
 
 
 _SENSING: dict[int, tuple[HandProfile, bool, list[str]]] = {}
@@ -417,6 +426,15 @@ class HandMapping:
     diagnostics: list = ()  # type: ignore[assignment]
     feasibility: Feasibility | None = None
     requirements: HandRequirements | None = None  # the requirements the mapping meets (its set of fixed fingers)
+
+    @property
+    def rigid(self) -> frozenset[str]:
+        """Task fingers this hand holds rigid on its palm (`rigid`): their grasps close one-sided."""
+        if self.mapping is None or self.requirements is None or self.profile is None:
+            return frozenset()
+        names = {f.name: f for f in self.profile.fingers}
+        return frozenset(tf for tf, hf in self.mapping.items()
+                         if rigid(self.requirements.fingers.get(tf), names.get(hf, PALM)))
 
     def profile_finger(self, name: str) -> Finger:
         assert self.profile is not None

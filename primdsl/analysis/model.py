@@ -53,6 +53,9 @@ class FingerRequirement(_Model):
     # every task axis the program drives the finger along, by the finger or by the arm (a
     # fixed finger's motions ride on the arm); None without a program
     driven: tuple[str, ...] | None = None
+    # of a fixed finger: the axes the arm must carry it along when the hand holds it rigid
+    # (`driven` less a grasp acquisition's closing, which is then one-sided); None without a program
+    carried: tuple[str, ...] | None = None
 
 
 class HandRequirements(_Model):

@@ -49,6 +49,9 @@ class FingerNeeds:
     """What the program asks of one task finger (see the module docstring)."""
 
     axes: dict[str, list[AxisUse]] = field(default_factory=dict)  # driven axes, x-y-z order
+    # of a fixed finger: the axes driven outside a grasp's acquisition (what the arm must carry
+    # when the hand holds the finger rigid: its acquisition then closes only the other side)
+    outside_acquisition: tuple[str, ...] = ()
     sensing: list[tuple[str, str, str]] = field(default_factory=list)  # (state, source, why a force sensor)
     max_force: float | None = None  # N, the largest constant commanded force
     max_force_at: str | None = None  # the state that commands it
@@ -140,6 +143,7 @@ def program_needs(program: "Program", fixed: frozenset[str] = frozenset()) -> di
     """What `program` asks of each of its fingers, with the fingers of `fixed` on the palm."""
     out = {f: FingerNeeds() for f in program.fingers}
     placed = _placements(program)
+    outside: dict[str, set[str]] = {}
     for st in program.states:
         carried: dict[str, list[str]] = {}  # axis -> fixed fingers the arm carries along it here
         uses: dict[str, list[AxisUse]] = {f: [] for f in program.fingers}
@@ -170,6 +174,8 @@ def program_needs(program: "Program", fixed: frozenset[str] = frozenset()) -> di
                 if f in out:
                     out[f].sensing.append((st.name, "", f"a condition of the state reads the force of {f}"))
         for f in fixed:
+            if st.role == "acquire":
+                continue  # the fixed side closes by itself or not at all (one-sided acquisition)
             for u in uses.get(f, ()):
                 carried.setdefault(u.axis, []).append(f)
         for f, found in uses.items():
@@ -181,8 +187,11 @@ def program_needs(program: "Program", fixed: frozenset[str] = frozenset()) -> di
         for f, found in uses.items():
             for u in found:
                 out[f].axes.setdefault(u.axis, []).append(u)
-    for need in out.values():
+            if st.role != "acquire":
+                outside.setdefault(f, set()).update(u.axis for u in found)
+    for f, need in out.items():
         need.axes = {a: need.axes[a] for a in AXES if a in need.axes}
+        need.outside_acquisition = tuple(a for a in AXES if a in outside.get(f, set()))
     return out
 
 

@@ -55,7 +55,8 @@ class StateLowering:
 
 
 class _Builder:
-    def __init__(self, scope: Scope, sink: Sink) -> None:
+    def __init__(self, scope: Scope, sink: Sink, rigid: frozenset[str] = frozenset()) -> None:
+        self.rigid = rigid  # task fingers the hand holds rigid on its palm (their grasps close one-sided)
         self.scope = scope
         self.task = scope.task
         self.sink = sink
@@ -327,6 +328,9 @@ class _Builder:
         (fa, axa, sa), (fb, axb, sb) = g.all_fingers
         base = self.axes_of(sl.claims, settle=True)
         travel_t = g.travel / max(g.speed.value if isinstance(g.speed, P.Const) else DEFAULT_SPEED, 1e-6)
+        # the fixed side never moves: the one the task names, else one the hand holds rigid;
+        # Michelman's two-sided closing where neither is
+        still = g.fixed if getattr(g, "written", False) else next((f for f in (fa, fb) if f in self.rigid), None)
 
         def closing(which: list[tuple[str, str, float]]) -> dict[str, dict[str, P.AxisProgram]]:
             rows = {f: {ax: P.AxisProgram(mode="p", source=g.action + " (acquire)") for ax in AXES} for f in self.fingers}
@@ -346,6 +350,15 @@ class _Builder:
             return P.PCompare(op=">", left=P.Measure(func="force_on", args=(f,), normal=tuple(n)), right=thr)
 
         tgt = self.fail(timeout.target) if timeout and timeout.target and timeout.target in self.scope.failures else self.fail("timeout")
+        if still is not None:
+            f, ax, sign = next(x for x in g.all_fingers if x[0] != still)
+            return [P.PState(
+                name=f"{s.name}.close", origin=s.name, role="acquire",
+                description=f"{g.action}: {still} is the fixed side; close {f} against it until f_thresh2",
+                fingers=closing([(f, ax, sign)]),
+                guards=(P.PGuard(kind="exit", cond=P.PTrue(), target=s.name),),
+                done=touched(f, ax, sign, g.close_force), timeout=travel_t, timeout_target=tgt, span=s.span,
+            )]
         close = P.PState(
             name=f"{s.name}.close", origin=s.name, role="acquire",
             description=f"{g.action}: close both fingers until one touches (f_thresh1)",
@@ -481,16 +494,19 @@ def _motion_text(m) -> str:
         return m.kind
 
 
-def lower_task(scope: Scope, *, caps=None, hand_name: str | None = None) -> tuple[P.Program | None, list[Diagnostic]]:
+def lower_task(scope: Scope, *, caps=None, hand_name: str | None = None,
+               rigid: frozenset[str] = frozenset()) -> tuple[P.Program | None, list[Diagnostic]]:
     """Lower a checked task (its scope) to a program, and check the program (K0xx).
 
     `caps` maps task fingers to `checks.FingerCaps` of a hand (force sensing, force
-    limit) for the hand-specific checks. Returns (None, diagnostics) on errors.
+    limit) for the hand-specific checks; `rigid` names the task fingers a hand holds rigid
+    on its palm: a grasp's acquisition closes only the other side against them (as against
+    a fixed finger the task names). Returns (None, diagnostics) on errors.
     """
     from .checks import check_program
 
     sink = Sink()
-    builder = _Builder(scope, sink)
+    builder = _Builder(scope, sink, frozenset(rigid))
     program = builder.build()
     diags = sorted(sink.items, key=sort_key)
     if program is None or any(d.is_error for d in diags):

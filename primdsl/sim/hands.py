@@ -119,11 +119,13 @@ def finger_axes(finger: Finger, driven: tuple[str, ...] = ()) -> tuple[Axis, ...
     return tuple(a for a in spanned if a in chosen)
 
 
-def _mapped(task: str, finger: Finger, need=None, arm: bool = False) -> MappedFinger:
+def _mapped(task: str, finger: Finger, need=None) -> MappedFinger:
+    from primdsl.analysis.matching import rigid
+
     driven = tuple(need.driven or ()) if need is not None else ()
     axes = finger_axes(finger, driven)
-    if need is not None and need.fixed and arm and not set(driven) <= set(axes):
-        axes = ()  # it cannot follow the program itself: it rides on the arm, as the mapping promised
+    if rigid(need, finger):
+        axes = ()  # it cannot follow the program itself: rigid on the palm, it rides on the arm
     return MappedFinger(task, finger.name, axes, finger.force_sensing, finger.max_force,
                         finger.radius / 1000.0 if finger.radius else None)
 
@@ -144,7 +146,7 @@ def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple
         raise ValueError(f"two task fingers share a hand finger of {profile.name}: {mapping}")
     needs = getattr(requirements, "fingers", {}) or {}
     by_name = {hf.name: hf for hf in profile.fingers}
-    fingers = tuple(_mapped(f, _hand_finger(profile, by_name, mapping[f]), needs.get(f), profile.arm is not None)
+    fingers = tuple(_mapped(f, _hand_finger(profile, by_name, mapping[f]), needs.get(f))
                     for f in task_fingers)
     unused = tuple(_mapped(hf.name, hf) for hf in profile.fingers if hf.name not in used)
     arm: tuple[Axis, ...] = ("x", "y", "z") if profile.arm is not None else ()

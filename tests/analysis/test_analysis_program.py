@@ -100,3 +100,36 @@ def test_a_hand_too_weak_for_the_commanded_force_is_not_feasible() -> None:
     assert "F1 needs a fingertip force of 6 N; finger index of utah_mit exerts at most 4 N" in answer.unmet
     _, diags = api.compile(doc, hand=weak)
     assert [d.code for d in diags if d.is_error] == ["H002"]
+
+
+def _acquisition(program) -> dict[str, set[str]]:
+    """Acquisition state -> the fingers it closes (a velocity on some axis)."""
+    return {s.name: {f for f, row in s.fingers.items() if any(ap.velocity is not None for ap in row.values())}
+            for s in program.states if s.role == "acquire"}
+
+
+def test_the_fixed_finger_the_task_names_never_moves_in_acquisition() -> None:
+    text = (DATA / "pinch.prim").read_text().replace("force = 2 N", "force = 2 N\n    fixed = f1")
+    doc = api.loads(text)
+    assert doc.ok, doc.render()
+    assert _acquisition(doc.program) == {"hold.close": {"f2"}}
+    assert not requirements(doc).fingers["f1"].driven  # so nothing drives f1 at all
+    # Michelman's two-sided closing stays the default where neither side is fixed
+    assert _acquisition(api.load(DATA / "pinch.prim").program) == {
+        "hold.close": {"f1", "f2"}, "hold.close.f2": {"f2"}, "hold.close.f1": {"f1"}}
+    assert _acquisition(api.load(REPO / "tasks" / "childproof_cap.prim").program)["grasp.close"] == {"F0", "F1"}
+
+
+def test_a_finger_mapped_to_a_fixed_jaw_never_moves_in_acquisition() -> None:
+    from primdsl.hands import Finger, HandProfile
+
+    jaws = HandProfile(name="jaws", title="t", kind="gripper", source="t", finger=[
+        Finger(name="fixed", dof=0, motion="fixed", sensing="tactile", source="t"),
+        Finger(name="moving", joints=("j",), dof=1, motion="line", axis="y", sensing="tactile", source="t")])
+    doc = api.load(DATA / "pinch.prim")
+    (answer,) = feasibility_all(doc, [jaws])
+    assert answer.mapping == {"f1": "fixed", "f2": "moving"}  # no arm needed: f1 is never carried
+    program, diags = api.compile(doc, hand=jaws)
+    assert not [d for d in diags if d.is_error], diags
+    assert _acquisition(program) == {"hold.close": {"f2"}}
+    assert _acquisition(doc.program)["hold.close"] == {"f1", "f2"}  # the hand-free program is unchanged
