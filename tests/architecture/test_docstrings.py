@@ -22,7 +22,7 @@ PATH = re.compile(r"(?<![\w./-])((?:primdsl|tests|docs|bench|tasks|hand_profiles
 ENTRY_POINT_GROUPS = {"primdsl.commands", "primdsl.scenes", "primdsl.backends", "primdsl.lowerings",
                       "primdsl.activities"}
 #: a path after one of these is a file the command writes
-OUTPUT_OPTIONS = ("--out ", "--json ", "-o ", "--save ", "--crashes ", "writes ", "written to `", "writes `")
+OUTPUT_OPTIONS = ("--out ", "--json ", "-o ", "--save ", "--crashes ", "writes ", "written to `", "writes `", "writes into ")
 MODULE_DOCSTRING_LINES = 30
 #: modules whose docstring is the reference of a format or protocol (kept whole on purpose)
 LONG_ON_PURPOSE: set[str] = set()
