@@ -383,6 +383,9 @@ def _grasp(a, prim, pv: ParamValues, scope: Scope, low: Lowerer, sink: Sink, out
     if len(axes_used) > 1:
         sink.warning("W010", f"{text}: its faces' normals are not opposite; the grasp line is taken along {sorted(axes_used)[0]}", a.span)
     acquire = bool(pv.get("acquire")) and len(fingers) >= 2
+    if acquire and len(everyone) != 2:  # the acquisition closes two fingers; no entry may lead to one
+        sink.warning("W011", f"{text}: the grasp acquisition closes two fingers; it is skipped", a.span)
+        acquire = False
     out.grasp = GraspInfo(
         action=text, fixed=fixed, movers=movers, axis=sorted(axes_used)[0] if axes_used else "y", force=force,
         acquire=acquire, speed=pv.get("speed"), touch_force=pv.get("touch_force"), close_force=pv.get("close_force"),
