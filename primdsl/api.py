@@ -293,7 +293,11 @@ def _touches(story, state, program) -> str:
 
 def dry_run(doc: Document, story: str | os.PathLike | None = None, *, control_period: float = 0.001):
     """Step a task's program with no physics, following a story (the default one reaches
-    the goal by the first way forward of every state). Returns (DryRun | None, diagnostics)."""
+    the goal by the first way forward of every state). Returns (DryRun | None, diagnostics).
+
+    The scripted backend follows ramps (see `primdsl.backend.AxisCommand`): a moving axis
+    is sent when its course changes, not every period, so a long run costs little more
+    than its periods; the episode is the one a holding backend gets (to rounding)."""
     from .runtime import ScriptedBackend, default_story, load_story, run_program
 
     program, diags = lower_document(doc)
@@ -304,7 +308,7 @@ def dry_run(doc: Document, story: str | os.PathLike | None = None, *, control_pe
     if story is not None:
         path = _story_path(doc, story)
         chosen = load_story(path, base)
-    backend = ScriptedBackend(program.fingers, chosen, control_period=control_period)
+    backend = ScriptedBackend(program.fingers, chosen, control_period=control_period, ramps=True)
     result = run_program(program, backend, max_time=600.0)
     return DryRun(program, chosen, result, backend.entered), diags
 

@@ -241,6 +241,7 @@ class ScriptedBackend:
         self.entered: list[str] = []
         self.commands: dict[tuple[str, str], AxisCommand] = {}
         self._stroke0: dict[str, float] = {}
+        self._here: dict[str, tuple[list, list]] = {}  # finger -> (readings, searches) of this state's visit
 
     def fingers(self) -> list[FingerInfo]:
         return [*self._info] + ([FingerInfo(HAND, AXES, False)] if self._hand else [])
@@ -272,25 +273,40 @@ class ScriptedBackend:
         return (p[0], p[1], p[2])
 
     def force(self, finger: str) -> tuple[float, float, float]:
-        f = [0.0, 0.0, 0.0]
+        here = self._here.get(finger)
+        if here is None:  # nothing in the story for this finger in this state
+            return (0.0, 0.0, 0.0)
+        readings, searches = here
         elapsed = self.t - self.state_t0
-        visit = self.visits.get(self.state, 0)
-        for r in self.story.readings:
-            if r.finger == finger and r.state == self.state and elapsed >= r.after - 1e-12 and (not r.visits or visit in r.visits):
-                f = [a + b for a, b in zip(f, r.force)]
-        for s in self.story.searches:
-            if s.finger == finger and s.state == self.state:
+        fx = fy = fz = 0.0
+        for after, (x, y, z) in readings:
+            if elapsed >= after:
+                fx, fy, fz = fx + x, fy + y, fz + z
+        if searches:
+            f = [fx, fy, fz]
+            p = self.pos[finger]
+            for s in searches:
                 i = AXIS_INDEX[s.stroke_axis]
-                s0 = self._stroke0.setdefault(self.state, self.pos[finger][i])
-                f[AXIS_INDEX[s.axis]] = s.sign * s.force(self.pos[finger][i] - s0)
-        return (f[0], f[1], f[2])
+                s0 = self._stroke0.setdefault(self.state, p[i])
+                f[AXIS_INDEX[s.axis]] = s.sign * s.force(p[i] - s0)
+            return (f[0], f[1], f[2])
+        return (fx, fy, fz)
 
     def enter_state(self, name: str) -> None:
         self.state = name
         self.state_t0 = self.t
-        self.visits[name] = self.visits.get(name, 0) + 1
+        visit = self.visits[name] = self.visits.get(name, 0) + 1
         self.entered.append(name)
         self._stroke0.pop(name, None)
+        # what the story says for this visit, by finger: looked up once here, not each period
+        here: dict[str, tuple[list, list]] = {}
+        for r in self.story.readings:
+            if r.state == name and (not r.visits or visit in r.visits):
+                here.setdefault(r.finger, ([], []))[0].append((r.after - 1e-12, r.force))
+        for sp in self.story.searches:
+            if sp.state == name:
+                here.setdefault(sp.finger, ([], []))[1].append(sp)
+        self._here = here
 
     def stop(self) -> None:
         pass
