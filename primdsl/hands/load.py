@@ -84,10 +84,15 @@ def load_profiles(directory: str | Path | None = None) -> dict[str, HandProfile]
 
 def profile_from_text(text: str, filename: str = "<profile>") -> HandProfile:
     """Parse and validate TOML `text`; `filename` is used in the messages."""
+    deep = toml_nesting(text)
+    if deep is not None:
+        raise ProfileError([f"{filename}:{deep[0]}:{deep[1]}: nested more than {MAX_TOML_DEPTH} levels deep"])
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ProfileError([_syntax_message(error, text, filename)]) from None
+    except RecursionError:  # pragma: no cover - toml_nesting refuses such a file first
+        raise ProfileError([f"{filename}:1: nested too deeply to read"]) from None
     lines = key_lines(text)
 
     def report(problems: list[tuple[KeyPath, str]]) -> ProfileError:
@@ -102,6 +107,8 @@ def profile_from_text(text: str, filename: str = "<profile>") -> HandProfile:
         raise report(_type_problems(error)) from None
     except RuleViolations as error:
         raise report([(path, f"{format_path(path)}: {text}") for path, text in error.problems]) from None
+    except RecursionError:  # a structure deep in dotted keys ([a.b.c...]): no brackets to count
+        raise ProfileError([f"{filename}:1: nested too deeply to read"]) from None
 
 
 def _syntax_message(error: tomllib.TOMLDecodeError, text: str, filename: str) -> str:
@@ -125,11 +132,20 @@ def _type_problems(error: ValidationError) -> list[tuple[KeyPath, str]]:
         elif kind == "extra_forbidden":
             text = f"{within}unknown key {path[-1]!r}{_did_you_mean(path)}"
         elif kind == "literal_error":
-            text = f"{where}: must be one of {item['ctx']['expected']}; got {item['input']!r}"
+            text = f"{where}: must be one of {item['ctx']['expected']}; got {_short(item['input'])}"
         else:
-            text = f"{where}: {item['msg'][0].lower()}{item['msg'][1:]}; got {item['input']!r}"
+            text = f"{where}: {item['msg'][0].lower()}{item['msg'][1:]}; got {_short(item['input'])}"
         problems.append((path, text))
     return problems
+
+
+def _short(value: object, limit: int = 60) -> str:
+    """repr of a value a person can read in one line (a deep or long one cut short)."""
+    try:
+        text = repr(value)
+    except RecursionError:
+        text = f"a {type(value).__name__} nested too deeply to show"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _did_you_mean(path: KeyPath) -> str:
@@ -196,8 +212,10 @@ def _split_key(key: str) -> KeyPath:
 class _ValueScanner:
     """Follows strings, comments and brackets of TOML values across lines."""
 
-    def __init__(self) -> None:
+    def __init__(self, limit: int | None = None) -> None:
         self.depth = 0
+        self.limit = limit
+        self.over: int | None = None  # the column (1-based) where the depth first passed `limit`
         self.string: str | None = None  # the open multi-line string's quotes
 
     @property
@@ -225,6 +243,8 @@ class _ValueScanner:
                 return
             elif char in "[{":
                 self.depth, i = self.depth + 1, i + 1
+                if self.limit is not None and self.depth > self.limit and self.over is None:
+                    self.over = i
             elif char in "]}":
                 self.depth, i = max(self.depth - 1, 0), i + 1
             else:
@@ -236,3 +256,23 @@ def _skip_string(line: str, start: int) -> int:
     while i < len(line) and line[i] != quote:
         i += 2 if quote == '"' and line[i] == "\\" else 1
     return i + 1
+
+
+#: brackets ([ and {) a TOML file may nest; deeper is refused before parsing (tomllib
+#: parses nesting by recursion, and no profile or story needs more than three levels)
+MAX_TOML_DEPTH = 32
+
+
+def toml_nesting(text: str) -> tuple[int, int] | None:
+    """(line, column) of the first bracket that opens a level past `MAX_TOML_DEPTH`, or None.
+
+    Strings and comments are skipped as TOML reads them; a table header counts its
+    own brackets (one or two)."""
+    scanner = _ValueScanner(limit=MAX_TOML_DEPTH)
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not scanner.inside and "[" not in line and "{" not in line and "'" not in line and '"' not in line:
+            continue
+        scanner.feed(line)
+        if scanner.over is not None:
+            return number, scanner.over
+    return None

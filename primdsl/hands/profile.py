@@ -106,6 +106,13 @@ class Finger(_Model):
             raise ValueError(f"finger name {value!r} must be letters, digits, '_', '-' or '.'")
         return value
 
+    @field_validator("dof", mode="before")
+    @classmethod
+    def _dof_is_not_a_bool(cls, value: object) -> object:
+        if isinstance(value, bool):  # pydantic takes true for 1
+            raise ValueError(f"a DOF count is a whole number, not {str(value).lower()}")
+        return value
+
     @property
     def moves(self) -> bool:
         return self.dof > 0
