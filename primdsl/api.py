@@ -307,7 +307,7 @@ def dry_run(doc: Document, story: str | os.PathLike | None = None, *, control_pe
     chosen = base
     if story is not None:
         path = _story_path(doc, story)
-        chosen = load_story(path, base)
+        chosen = load_story(path, base, program)
     backend = ScriptedBackend(program.fingers, chosen, control_period=control_period, ramps=True)
     result = run_program(program, backend, max_time=600.0)
     return DryRun(program, chosen, result, backend.entered), diags

@@ -17,8 +17,8 @@ def cmd_dryrun(args) -> int:
         return 1
     try:
         run, diags = api.dry_run(doc, args.story)
-    except StoryError as exc:
-        print(f"primdsl dryrun: {exc}", file=sys.stderr)
+    except StoryError as exc:  # every problem of the story file, located
+        print(exc, file=sys.stderr)
         return 1
     if diags:
         print(api.render(diags, doc.sources), file=sys.stderr)
