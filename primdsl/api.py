@@ -115,23 +115,43 @@ class FormatResult:
 
 
 def format_file(path: str | os.PathLike, *, check_only: bool = False) -> FormatResult:
-    """Rewrite a file in the canonical layout, atomically; never damages it.
+    """Rewrite a file in the canonical layout; never damages it (see docs/language.md, "fmt").
 
     A file that does not parse is left byte for byte as it is (`refused` says why), and
-    so is one whose formatted text would not parse back to the same IR.
+    so is one whose formatted text would not parse back to the same IR. A path that is
+    not a regular file (a FIFO, a device, a directory) is refused without being read; a
+    symlink's target is formatted and the link kept. The new text replaces the file
+    atomically (a temporary file renamed over it, with the file's mode and owner); a
+    file with other hard links is rewritten in place so that they all see it. A file
+    that changed between reading and writing, or that cannot be written (nor a
+    temporary file beside it), is refused and left as it is.
     """
     from .formatter import Unprintable, canonical_order, format_task
 
     p = str(path)
-    doc = load_file(path, check=False)
-    res = FormatResult(p, sources=doc.sources)
-    if not doc.parsed or doc.task is None:
-        res.diagnostics = [d for d in doc.diagnostics if d.is_error]
-        res.refused = "it does not parse" if doc.sources else (doc.diagnostics[0].message if doc.diagnostics else "unreadable")
-        if not doc.sources:
-            res.diagnostics = []
+    res = FormatResult(p)
+    try:
+        fd, before = _open_regular(p)
+    except _Refused as exc:
+        res.refused = str(exc)
         return res
+    try:
+        doc = load_file(path, check=False)
+        res.sources = doc.sources
+        if not doc.parsed or doc.task is None:
+            res.diagnostics = [d for d in doc.diagnostics if d.is_error]
+            res.refused = "it does not parse" if doc.sources else (doc.diagnostics[0].message if doc.diagnostics else "unreadable")
+            if not doc.sources:
+                res.diagnostics = []
+            return res
+        raw = _read_all(fd)
+        after = os.fstat(fd)
+    finally:
+        os.close(fd)
     original = doc.sources[p].text
+    if (after.st_size, after.st_mtime_ns) != (before.st_size, before.st_mtime_ns) or len(raw) != before.st_size:
+        res.refused = "it changed while it was being read (is another program writing it?); run fmt again"
+        return res
     try:
         text = format_task(doc.task, doc.comments, doc.blank_lines)
     except Unprintable as exc:
@@ -145,28 +165,117 @@ def format_file(path: str | os.PathLike, *, check_only: bool = False) -> FormatR
         return res
     res.changed = True
     if not check_only:
-        _write_atomic(Path(p), text)
+        try:
+            _write_back(Path(p), text, raw, before)
+        except _Refused as exc:
+            res.changed = False
+            res.refused = str(exc)
     return res
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file in the same directory and rename over the original."""
+class _Refused(Exception):
+    """Why fmt leaves a path as it is (one line, for `FormatResult.refused`)."""
+
+
+_KINDS = (("S_ISDIR", "a directory"), ("S_ISFIFO", "a FIFO"), ("S_ISCHR", "a character device"),
+          ("S_ISBLK", "a block device"), ("S_ISSOCK", "a socket"))
+
+
+def _open_regular(p: str):
+    """An open descriptor of the regular file at `p` (a symlink followed) and its stat.
+
+    Opened non-blocking, so a FIFO never stalls fmt; anything but a regular file is refused."""
+    import stat
+
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise _Refused(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise _Refused(f"{p}: is a directory") from None
+    except OSError as exc:
+        raise _Refused(f"{p}: {exc.strerror or exc}") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        kind = next((words for test, words in _KINDS if getattr(stat, test)(st.st_mode)), "not a regular file")
+        raise _Refused(f"{p}: is {kind}, not a regular file")
+    return fd, st
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while True:
+        chunk = os.read(fd, 1 << 20)
+        if not chunk:
+            return b"".join(chunks)
+        chunks.append(chunk)
+
+
+def _write_back(path: Path, text: str, before: bytes, st0) -> None:
+    """Replace the file's text with `text`, if it still holds `before`; else `_Refused`."""
+    import stat
+
+    real = Path(os.path.realpath(path))  # a symlink's target: the link itself stays
+    try:
+        st = os.stat(real)
+        with open(real, "rb") as fh:
+            now = fh.read()
+    except OSError as exc:
+        raise _Refused(f"cannot read it again: {exc.strerror or exc}") from None
+    if (st.st_dev, st.st_ino) != (st0.st_dev, st0.st_ino) or not stat.S_ISREG(st.st_mode):
+        raise _Refused("it was replaced while it was being formatted; run fmt again")
+    if now != before:
+        raise _Refused("it changed while it was being formatted (is another program writing it?); run fmt again")
+    if not os.access(real, os.W_OK):
+        raise _Refused("cannot write it: permission denied")
+    data = text.encode("utf-8")
+    if st.st_nlink > 1:  # a rename would cut the other links off: rewrite in place
+        try:
+            with open(real, "r+b") as fh:
+                fh.write(data)
+                fh.truncate()
+                fh.flush()
+                os.fsync(fh.fileno())
+        except OSError as exc:
+            raise _Refused(f"cannot write it: {exc.strerror or exc}") from None
+        return
+    _write_atomic(real, data, st)
+
+
+def _write_atomic(path: Path, data: bytes, st) -> None:
+    """Write via a temporary file in the same directory, with the file's mode and owner,
+    and rename it over the original."""
     import tempfile  # here: check and report never write, and it costs 3 ms to import
 
-    mode = path.stat().st_mode & 0o7777
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise _Refused(f"cannot write a temporary file in {path.parent}: {exc.strerror or exc}") from None
+    try:
+        try:
+            os.fchmod(fd, st.st_mode & 0o7777)
+            mine = os.fstat(fd)
+            if (mine.st_uid, mine.st_gid) != (st.st_uid, st.st_gid):
+                os.fchown(fd, st.st_uid, st.st_gid)
+            os.fchmod(fd, st.st_mode & 0o7777)  # chown clears set-user and set-group bits
+        except PermissionError:
+            raise _Refused(f"cannot keep its owner ({st.st_uid}:{st.st_gid}): a rewrite would change it") from None
+        with os.fdopen(fd, "wb") as fh:
+            fd = -1
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, mode)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
+        if fd >= 0:
+            os.close(fd)
         try:
             os.unlink(tmp)
         except FileNotFoundError:
             pass
+        if isinstance(exc, OSError):
+            raise _Refused(f"cannot write it: {exc.strerror or exc}") from None
         raise
 
 
