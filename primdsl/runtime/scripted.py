@@ -18,6 +18,7 @@ import os
 import stat
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Sequence
 
@@ -58,12 +59,23 @@ class SearchProfile:
     width: float = 0.0015
 
     def force(self, s: float) -> float:
-        if self.top is not None and (s - self.top) * (1 if self._up() else -1) > 0:
+        if self.top is not None and (s - self.top) * self._direction > 0:
             return 0.0
-        return self.high - sum(self.depth * math.exp(-((s - g) ** 2) / (2 * self.width**2)) for g in self.gaps)
+        two_w2 = 2 * self.width**2
+        reach = 40.0 * self.width  # farther off a gap its dip, exp(-800), is exactly 0.0: skipped
+        dips = 0
+        for g in self.gaps:
+            d = s - g
+            if -reach < d < reach:
+                dips += self.depth * math.exp(-(d**2) / two_w2)
+        return self.high - dips
 
     def _up(self) -> bool:
         return not self.gaps or self.top is None or self.top >= self.gaps[-1]
+
+    @cached_property
+    def _direction(self) -> int:  # 1 up the stroke, -1 down it (looked at every period)
+        return 1 if self._up() else -1
 
 
 @dataclass
@@ -517,7 +529,7 @@ class ScriptedBackend:
         self.entered: list[str] = []
         self.commands: dict[tuple[str, str], AxisCommand] = {}
         self._stroke0: dict[str, float] = {}
-        self._here: dict[str, tuple[list, list]] = {}  # finger -> (readings, searches) of this state's visit
+        self._here: dict[str, tuple[list, list, list]] = {}  # finger -> (readings, searches, settled) of this state's visit
 
     def fingers(self) -> list[FingerInfo]:
         return [*self._info] + ([FingerInfo(HAND, AXES, False)] if self._hand else [])
@@ -552,19 +564,26 @@ class ScriptedBackend:
         here = self._here.get(finger)
         if here is None:  # nothing in the story for this finger in this state
             return (0.0, 0.0, 0.0)
-        readings, searches = here
+        readings, searches, settled = here
         elapsed = self.t - self.state_t0
-        fx = fy = fz = 0.0
-        for after, (x, y, z) in readings:
-            if elapsed >= after:
-                fx, fy, fz = fx + x, fy + y, fz + z
+        if elapsed >= settled[0]:  # every reading has begun: their sum from now on
+            if settled[1] is None:
+                fx = fy = fz = 0.0
+                for after, (x, y, z) in readings:
+                    fx, fy, fz = fx + x, fy + y, fz + z
+                settled[1] = (fx, fy, fz)
+            fx, fy, fz = settled[1]
+        else:
+            fx = fy = fz = 0.0
+            for after, (x, y, z) in readings:
+                if elapsed >= after:
+                    fx, fy, fz = fx + x, fy + y, fz + z
         if searches:
             f = [fx, fy, fz]
             p = self.pos[finger]
-            for s in searches:
-                i = AXIS_INDEX[s.stroke_axis]
+            for i, n, s in searches:  # stroke axis, pushing axis, profile
                 s0 = self._stroke0.setdefault(self.state, p[i])
-                f[AXIS_INDEX[s.axis]] = s.sign * s.force(p[i] - s0)
+                f[n] = s.sign * s.force(p[i] - s0)
             return (f[0], f[1], f[2])
         return (fx, fy, fz)
 
@@ -575,13 +594,15 @@ class ScriptedBackend:
         self.entered.append(name)
         self._stroke0.pop(name, None)
         # what the story says for this visit, by finger: looked up once here, not each period
-        here: dict[str, tuple[list, list]] = {}
+        here: dict[str, tuple[list, list, list]] = {}
         for r in self.story.readings:
             if r.state == name and (not r.visits or visit in r.visits):
-                here.setdefault(r.finger, ([], []))[0].append((r.after - 1e-12, r.force))
+                here.setdefault(r.finger, ([], [], [0.0, None]))[0].append((r.after - 1e-12, r.force))
         for sp in self.story.searches:
             if sp.state == name:
-                here.setdefault(sp.finger, ([], []))[1].append(sp)
+                here.setdefault(sp.finger, ([], [], [0.0, None]))[1].append((AXIS_INDEX[sp.stroke_axis], AXIS_INDEX[sp.axis], sp))
+        for readings, _, settled in here.values():  # [when the last reading begins, their sum then]
+            settled[0] = max((after for after, _ in readings), default=0.0)
         self._here = here
 
     def stop(self) -> None:
