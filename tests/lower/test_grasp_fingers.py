@@ -28,7 +28,7 @@ def test_a_three_finger_grasp_has_no_acquisition_and_runs(action, initial):
     names = {s.name for s in program.states} | {f.name for f in program.failures}
     assert program.initial in names
     assert not any(s.role == "acquire" for s in program.states)
-    w011 = [d for d in diags if d.code == "W011"]
+    w011 = [d for d in [*doc.diagnostics, *diags] if d.code == "W011"]
     assert len(w011) == 1 and w011[0].span.line == text.count("\n") - 1  # on the action's line
     result = run_program(program, ScriptedBackend(program.fingers, default_story(program)), max_time=10.0)
     assert result.success, result
@@ -39,4 +39,4 @@ def test_a_two_finger_grasp_keeps_its_acquisition():
     doc = api.loads(HEAD + "state grip {\n    Grasp12(b, c)\n}\n")
     program, diags = api.lower_document(doc)
     assert program is not None and program.initial == "grip.close"
-    assert not [d for d in diags if d.code == "W011"]
+    assert not [d for d in [*doc.diagnostics, *diags] if d.code == "W011"]
