@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import stat
 import tomllib
 from dataclasses import dataclass, field
@@ -132,19 +133,31 @@ def load_story(path: str | Path, base: Story | None = None, program: P.Program |
 
     p = Path(path)
     name = str(path)
+    try:  # opened non-blocking and looked at before reading: a FIFO or a device never stalls the load
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except FileNotFoundError:
+        raise StoryError([error("F001", f"{name}: no such file", None)]) from None
+    except IsADirectoryError:
+        raise StoryError([error("F001", f"{name}: is a directory", None)]) from None
+    except OSError as exc:
+        raise StoryError([error("F001", f"{name}: {exc.strerror or exc}", None)]) from None
     try:
-        info = os.stat(p)
+        info = os.fstat(fd)
         if stat.S_ISDIR(info.st_mode):
             raise StoryError([error("F001", f"{name}: is a directory", None)])
-        if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or never end
+        if not stat.S_ISREG(info.st_mode):
             raise StoryError([error("F001", f"{name}: not a regular file", None)])
         if info.st_size > MAX_STORY_BYTES:
             raise StoryError([error("F001", f"{name}: {info.st_size:,} bytes; a story file may have {MAX_STORY_BYTES:,}", None)])
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise StoryError([error("F001", f"{name}: no such file", None)]) from None
+        with os.fdopen(os.dup(fd), "rb") as fh:
+            raw = fh.read(MAX_STORY_BYTES + 1)
     except OSError as exc:
         raise StoryError([error("F001", f"{name}: {exc.strerror or exc}", None)]) from None
+    finally:
+        os.close(fd)
+    if len(raw) > MAX_STORY_BYTES:  # it grew while being read
+        raise StoryError([error("F001", f"{name}: over {MAX_STORY_BYTES:,} bytes, the most a story file may have", None)])
+
     def span_at(line: int, col: int, length: int = 1) -> Span:
         return Span(name, line, col, line, col + max(length, 1))
 
@@ -171,8 +184,6 @@ def load_story(path: str | Path, base: Story | None = None, program: P.Program |
         line, col = getattr(exc, "lineno", None), getattr(exc, "colno", None)
         message = str(exc)
         if line is None:
-            import re
-
             m = re.search(r"\(at line (\d+), column (\d+)\)", message)
             line, col = (int(m[1]), int(m[2])) if m else (max(text.count("\n"), 1), 1)
         message = message.split(" (at ")[0]

@@ -157,3 +157,13 @@ def test_the_cli_prints_located_errors_and_exits_1(tmp_path):
     assert f"{bad}:4:9: error[V090]: reading[0].force" in done.stderr
     assert f"{bad}:8:8: error[V090]: search[0].axis" in done.stderr
     assert " 4 | force = [1.0]" in done.stderr
+
+
+def test_a_device_and_a_huge_file_are_refused_unread(tmp_path):
+    if os.path.exists("/dev/zero"):  # read, it would never end
+        with pytest.raises(StoryError, match=r"F001\]: /dev/zero: not a regular file"):
+            load_story("/dev/zero")
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"#" * 1_000_001)
+    with pytest.raises(StoryError, match="1,000,001 bytes; a story file may have 1,000,000"):
+        load_story(big)
