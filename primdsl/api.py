@@ -422,7 +422,8 @@ def _touches(story, state, program) -> str:
 
 def dry_run(doc: Document, story: str | os.PathLike | None = None, *, control_period: float = 0.001):
     """Step a task's program with no physics, following a story (the default one reaches
-    the goal by the first way forward of every state). Returns (DryRun | None, diagnostics).
+    the goal by the first way forward of every state). Returns (DryRun | None, diagnostics);
+    a story file with problems raises `StoryError` (every problem located, docs/stories.md).
 
     The scripted backend follows ramps (see `primdsl.backend.AxisCommand`): a moving axis
     is sent when its course changes, not every period, so a long run costs little more
