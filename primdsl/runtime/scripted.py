@@ -299,11 +299,3 @@ class ScriptedBackend:
     def stop(self) -> None:
         pass
 
-
-def __getattr__(name: str):
-    """`load_story` and `StoryError` live in `primdsl.runtime.story_file`; imports from here still work."""
-    if name in ("load_story", "StoryError"):
-        from . import story_file
-
-        return getattr(story_file, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
