@@ -13,8 +13,9 @@ What holds for a `HandSpec` built here (it builds what the mapping promised):
   axes the program drives it along first (``3d`` -> x, y, z; ``xz`` -> x, z; a 1-DOF
   finger in the y-z plane driven along z -> z; ``line`` -> its axis);
 * a task finger the analysis fixes, on a hand finger that cannot follow every axis the
-  program drives it along, has no axes when the hand has an arm: it rides on the arm (the
-  analysis finds a hand without an arm infeasible first);
+  program drives it along, has no axes (`primdsl.analysis.matching.rigid`): rigid on the
+  palm, it rides on the arm (a hand without an arm is infeasible first where it would have
+  to), and its grasps close one-sided (`primdsl.api.compile` lowers them so);
 * ``force_sensing`` is the profile's; ``arm_axes`` is x, y, z with an ``[arm]``, else none.
 
 This module imports neither mujoco nor numpy.

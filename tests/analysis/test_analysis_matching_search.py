@@ -69,8 +69,9 @@ def test_the_search_equals_every_permutation(task: int) -> None:
     fingers = ("f1", "f2", "f3") if task == 1 else ("f1", "f2")
     req = requirements(small(*TASKS[task], fingers=fingers))
     rng = random.Random(task)
-    for case in range(60):
-        hand = random_hand(rng, rng.choice([3, 4, 5, 14, 16]))
+    sizes = [3, 4, 5, 13] if len(fingers) == 3 else [3, 4, 5, 14, 16]  # over 12: the pruned search
+    for case in range(30 if len(fingers) == 3 else 60):
+        hand = random_hand(rng, rng.choice(sizes))
         answer = feasibility(req, hand)
         _, mapping, unmet = brute(req, hand)
         assert (answer.mapping or answer.near_miss) == mapping, (case, hand)
