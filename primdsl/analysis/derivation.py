@@ -188,9 +188,12 @@ def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | N
         from .needs import hand_moves, program_needs
 
         needs = program_needs(program, fixed)
+        moves: dict[tuple[str, str], list[str]] = {}
         for state, axis, source in hand_moves(program):
+            moves.setdefault((state, source), []).append(axis)
+        for (state, source), axes in moves.items():
             arm_reasons.append(Reason(state=state, primitive=source, requirement="arm",
-                                      text=f"the program moves the hand along {axis}: an arm does it"))
+                                      text=f"moves the hand along {_and(axes)}"))
         fingers = {f: _from_program(table, f, fixed, preferred, needs[f]) if f in needs
                    else _finger(table, f, fixed, preferred) for f in table.fingers}
     else:

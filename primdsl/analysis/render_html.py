@@ -97,6 +97,10 @@ def _requirements(rep: "Report") -> list[str]:
         out.append("<li>must move independently of each other: "
                    + _e(", ".join(f"{a} and {b}" for a, b in req.independent_pairs)) + "</li>")
     out.append("</ul>")
+    if req.arm:
+        out += ['<p class="req">An arm: the program moves the hand</p>', '<ul class="reasons">']
+        out += [f"<li>{_e(line)}</li>" for _, line in grouped(r for r in req.reasons if r.requirement == "arm")]
+        out.append("</ul>")
     for name, need in req.fingers.items():
         out.append(f'<p class="req">{_e(name)}: {_e(describe(need))}</p>')
         out.append('<ul class="reasons">')

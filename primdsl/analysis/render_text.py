@@ -164,10 +164,15 @@ def _requirements_text(rep: "Report", width: int) -> list[str]:
     if req.independent_pairs:
         out += _wrap("must move independently of each other: "
                      + ", ".join(f"{a} and {b}" for a, b in req.independent_pairs), width, "    ")
+    if req.arm:
+        out.append("  an arm: the program moves the hand")
+        for _, line in grouped(r for r in req.reasons if r.requirement == "arm"):
+            out += _wrap(line, width, "    - ")
     for name, need in req.fingers.items():
         out.append(f"  {name}: {describe(need)}")
         for requirement, line in grouped(need.reasons):
-            label = {"fixed": "fixed", "moving": "moves", "dof": "DOF", "force_sensor": "sensor"}.get(requirement or "", "")
+            label = {"fixed": "fixed", "moving": "moves", "dof": "DOF", "force_sensor": "sensor",
+                     "force": "force"}.get(requirement or "", "")
             out += _wrap(f"{label}: {line}" if label else line, width, "    - ")
     out.append("")
     out += _wrap(summary(rep), width, "", "  ")
@@ -235,6 +240,10 @@ def markdown_report(rep: "Report") -> str:
         out.append(f"  - {_md(line)}")
     if req.independent_pairs:
         out.append("- must move independently of each other: " + ", ".join(f"{a} and {b}" for a, b in req.independent_pairs))
+    if req.arm:
+        out.append("- **an arm**: the program moves the hand")
+        for _, line in grouped(r for r in req.reasons if r.requirement == "arm"):
+            out.append(f"  - {_md(line)}")
     for name, need in req.fingers.items():
         out.append(f"- **{name}: {describe(need)}**")
         for _, line in grouped(need.reasons):

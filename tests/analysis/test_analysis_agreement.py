@@ -11,6 +11,7 @@ import pytest
 
 from primdsl import api
 from primdsl.analysis import report, requirements
+from primdsl.analysis.needs import hand_moves
 from primdsl.hands import ProfileError, import_mjcf, load_profiles
 
 REPO = Path(__file__).resolve().parents[2]
@@ -96,9 +97,9 @@ def test_a_feasible_pair_runs_with_every_driven_axis_in_the_rig(task: Path, hand
     for finger in p.program.fingers:
         driven = set(p.mapping.requirements.fingers[finger].driven or ())
         assert driven <= offered[finger], (finger, driven, offered[finger])
-    if need.arm:
-        moved = {r.text.split(" along ")[1].split(":")[0] for r in need.reasons if r.requirement == "arm"}
-        assert moved <= offered[HAND]
+    moved = {axis for _, axis, _ in hand_moves(p.program)}
+    assert need.arm == bool(moved)
+    assert moved <= offered.get(HAND, set())
     trial = run_trial(p, 0, max_time=2.0)
     assert trial.failure != "harness_error", trial.detail
     assert trial.failure not in ("stack_not_found", "touch_failed"), (trial.failure, trial.state)
