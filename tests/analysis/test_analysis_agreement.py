@@ -11,6 +11,7 @@ import pytest
 
 from primdsl import api
 from primdsl.analysis import report, requirements
+from primdsl.analysis.matching import resolve_hand
 from primdsl.analysis.needs import hand_moves
 from primdsl.hands import ProfileError, import_mjcf, load_profiles
 
@@ -34,6 +35,7 @@ def _hands() -> list[str]:
 
 
 HANDS = _hands()
+PROFILES = {hand: resolve_hand(hand) for hand in HANDS}  # imported once; `run` is given the names
 
 
 @lru_cache(maxsize=None)
@@ -48,10 +50,10 @@ def test_report_compile_and_run_agree(task: Path) -> None:
     from primdsl.sim.run import plan
 
     doc = _doc(task)
-    answers = report(doc, HANDS).feasibility
+    answers = report(doc, list(PROFILES.values())).feasibility
     assert len(answers) == len(HANDS)
     for hand, answer in zip(HANDS, answers):
-        program, diags = api.compile(doc, hand=hand)
+        program, diags = api.compile(doc, hand=PROFILES[hand])
         errors = [d for d in diags if d.is_error]
         assert answer.feasible == (not errors), (hand, answer.unmet, [d.message for d in errors])
         if not answer.feasible:
@@ -67,7 +69,7 @@ def _feasible_with_a_scene() -> list[tuple[Path, str]]:
         if doc.task.scene is None:
             continue
         pairs += [(task, f.hand if f.hand in load_profiles() else hand)
-                  for hand, f in zip(HANDS, report(doc, HANDS).feasibility) if f.feasible]
+                  for hand, f in zip(HANDS, report(doc, list(PROFILES.values())).feasibility) if f.feasible]
     return pairs
 
 
