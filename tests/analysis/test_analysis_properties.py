@@ -1,6 +1,8 @@
 """Properties of the analysis over small tasks built from valid pieces.
 
 - the analysis of any task that checks clean never raises, in any report format;
+- report and compile agree: a task is feasible on a hand exactly when `compile --hand` has
+  no error;
 - requirements never shrink when a state is added: independent fingers, sensor fingers and
   independent pairs only grow, the chosen fixed set leaves no fewer moving fingers and no
   fewer DOF, the requirements under any fixed set valid for both only grow, and a hand that
@@ -131,10 +133,22 @@ def test_requirements_never_shrink_when_a_state_is_added(forms: list[str], extra
     assert _moving_and_dof(rb) >= _moving_and_dof(rs)
     for fixed in fixed_sets(tb):
         assert violation(ts, fixed) is None  # valid for the bigger task: valid for the smaller
-        a, b = derive(ts, fixed), derive(tb, fixed)
-        for f in FINGERS:
-            na, nb = a.fingers[f], b.fingers[f]
-            assert na.dof <= nb.dof and LEVELS.index(na.motion) <= LEVELS.index(nb.motion)
-            assert na.force_sensor <= nb.force_sensor
+        for a, b in ((derive(ts, fixed), derive(tb, fixed)),  # from Table I alone, and from the programs
+                     (derive(ts, fixed, program=small.program), derive(tb, fixed, program=big.program))):
+            for f in FINGERS:
+                na, nb = a.fingers[f], b.fingers[f]
+                assert na.dof <= nb.dof and LEVELS.index(na.motion) <= LEVELS.index(nb.motion)
+                assert na.force_sensor <= nb.force_sensor
+                assert set(na.driven or ()) <= set(nb.driven or ())
     for s, b in zip(feasibility_all(small, PROFILES), feasibility_all(big, PROFILES)):
         assert s.feasible or not b.feasible, (s.hand, s.unmet, b.mapping)
+
+
+@SETTINGS
+@given(st.lists(state_form(), min_size=1, max_size=3))
+def test_feasible_exactly_when_compile_on_the_hand_has_no_error(forms: list[str]) -> None:
+    doc = clean(forms)
+    for answer, profile in zip(feasibility_all(doc, PROFILES), PROFILES):
+        _, diags = api.compile(doc, hand=profile)
+        errors = [d.code for d in diags if d.is_error]
+        assert answer.feasible == (not errors), (profile.name, answer.unmet, errors)
