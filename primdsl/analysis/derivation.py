@@ -286,7 +286,7 @@ def _finger(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset
 
 def _from_program(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset[str], need) -> FingerRequirement:
     """A finger's requirement from what the program asks of it (see `needs`)."""
-    from .needs import axes_words, describe_use
+    from .needs import axes_words
 
     uses = [u for u in table.uses if f in u.fingers]
     reasons: list[Reason] = []

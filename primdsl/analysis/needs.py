@@ -30,7 +30,7 @@ if TYPE_CHECKING:  # pragma: no cover
 # The program's records are read by their fields and `kind` tags only: nothing here imports
 # the lowering (the data model is `Program` of the lowering's `program` module).
 
-AXES = ("x", "y", "z")
+from ..names import AXES
 
 
 @dataclass(frozen=True)
@@ -214,26 +214,6 @@ def axes_words(axes: tuple[str, ...]) -> str:
     if len(axes) == 2:
         return f"in the {axes[0]}-{axes[1]} plane"
     return "in space"
-
-
-def describe_use(uses: list[AxisUse], limit: int = 3) -> str:
-    """'moves in B->C.1, C (Search3(f2)); force in C' for the reasons of one axis."""
-    by: dict[tuple[str, str], list[str]] = {}
-    for u in uses:
-        by.setdefault((u.how, u.source), [])
-        if u.state not in by[(u.how, u.source)]:
-            by[(u.how, u.source)].append(u.state)
-    words = {"moves": "moves", "force": "force control", "impedance": "impedance with a reference force",
-             "carried": "keeps its place while"}
-    parts = []
-    for (how, source), states in list(by.items())[:limit]:
-        where = ", ".join(states[:4]) + (", ..." if len(states) > 4 else "")
-        if how == "carried":
-            parts.append(f"keeps its place while {source} in {where}")
-        else:
-            parts.append(f"{words[how]} in {where} ({source})")
-    more = len(by) - limit
-    return "; ".join(parts) + (f"; and {more} more" if more > 0 else "")
 
 
 # ------------------------------------------------------------------ the declared plane

@@ -32,9 +32,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from primdsl.loader import Document
 
 Axis = Literal["x", "y", "z"]
-_PLANE_AXES: dict[str, tuple[Axis, ...]] = {
-    "3d": ("x", "y", "z"), "xy": ("x", "y"), "xz": ("x", "z"), "yz": ("y", "z"),
-}
 
 
 @dataclass(frozen=True)
@@ -110,11 +107,11 @@ def hand_mapping(doc: "Document", profile: HandProfile) -> Mapping:
 def finger_axes(finger: Finger, driven: tuple[str, ...] = ()) -> tuple[Axis, ...]:
     """The task-frame axes a profile finger moves along (hand frame = task frame): those its
     motion spans, at most its DOF of them, the `driven` ones first."""
+    from primdsl.analysis.matching import finger_axes as spanning
+
     if not finger.moves or finger.motion == "fixed":
         return ()
-    if finger.motion == "line":
-        return (finger.axis,) if finger.axis else ()
-    spanned = _PLANE_AXES[finger.motion]
+    spanned = spanning(finger)
     first = [a for a in spanned if a in driven] + [a for a in spanned if a not in driven]
     chosen = set(first[: finger.dof])
     return tuple(a for a in spanned if a in chosen)

@@ -1,15 +1,14 @@
 """The simulated hand: a palm on a Cartesian arm and fingertips on slides, built with MjSpec.
-
-`add_rig(spec, hand, origin, palm_home)` adds to a spec:
+`add_rig(spec, hand, origin, palm_home)` adds to a spec (the axes come from the mapping:
+`primdsl.sim.hands`):
 
 * a *palm* body carried by a Cartesian arm: one slide joint per `SimHand.arm_axes`
   (world axes = task axes), gravity-compensated, no collision geometry;
 * one fingertip per `SimFinger`: a body on the palm at `home` with one slide joint per
   axis in `axes` (a finger with no axes is a geom welded to the palm: a fixed finger),
-  gravity-compensated, with armature so that a light tip stays stiff in its contacts;
-  a sphere or capsule tip geom (capsule along `tip_axis`) with the towel notes' tip
-  contact parameters (priority 1, solref 0.004/1, solimp 0.95/0.99/0.001), contype and
-  conaffinity 3 (bit 2 is for scene geoms that only fingertips may touch);
+  gravity-compensated, with armature so that a light tip stays stiff in its contacts; a
+  sphere or capsule tip geom (capsule along `tip_axis`), priority 1, solref 0.004/1, solimp
+  0.95/0.99/0.001, contype and conaffinity 3 (bit 2: scene geoms only fingertips touch);
 * per slide joint (a *channel*), a `position` actuator and a `motor` actuator. All
   position actuators come first in the actuator list, then all motors, in channel
   order. An arm axis and the axes of unused fingers act on their joint. An axis of a used
