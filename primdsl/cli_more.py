@@ -31,7 +31,16 @@ def cmd_dryrun(args) -> int:
     return 0 if run.result.success or args.expect_failure else 1
 
 
+def cmd_lsp(args) -> int:
+    from .lsp import main
+
+    return main(["--stdio"] if args.stdio else [])
+
+
 def register(sub) -> None:
+    ls = sub.add_parser("lsp", help="serve the Language Server Protocol over stdio (editors; needs primdsl[lsp])")
+    ls.add_argument("--stdio", action="store_true", help="accepted for clients that pass it; stdio is the only transport")
+    ls.set_defaults(func=cmd_lsp)
     d = sub.add_parser("dryrun", help="step the program with no physics, following a sensor story")
     d.add_argument("file", metavar="FILE")
     d.add_argument("--story", metavar="STORY", help="a story TOML file, or a name in tasks/stories/<task>/ (default: reach the goal)")
