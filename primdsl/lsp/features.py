@@ -702,6 +702,23 @@ class Analysis:
             out += self._fixes(d, s, e)
         return out
 
+    def _unit_fix(self, d: Diagnostic, s: int, e: int) -> list[CodeAction]:
+        """A number without a unit: write the unit after it (after the parameter's value when the
+        number is a parameter's)."""
+        unit = _unit_wanted(d)
+        if not unit:
+            return []
+        written = self.text[s:e].strip()
+        if re.fullmatch(r"[0-9.eE+-]+", written or "x"):
+            return [CodeAction(f"write it in {unit}", d, (Edit(e, e, f" {unit}"),))]
+        scope = self.scope
+        p = scope.params.get(written) if scope is not None and _IDENT.match(written or "") else None
+        if p is not None and isinstance(p.value, ir.Number) and p.value.unit is None and p.value.span is not None \
+                and p.value.span.file == self.path:
+            at = self.index.offset(p.value.span.end_line - 1, p.value.span.end_col - 1)
+            return [CodeAction(f"write {written} in {unit}", d, (Edit(at, at, f" {unit}"),))]
+        return []
+
     def _fixes(self, d: Diagnostic, s: int, e: int) -> list[CodeAction]:
         text = self.text
         fixes = []
@@ -716,18 +733,27 @@ class Analysis:
                 if w is not None:
                     fixes.append(CodeAction(f"change '{old}' to '{new}'", d, (Edit(s + w.start(), s + w.end(), new),)))
                     break
-        if d.code == "U003" and d.help:
-            unit = d.help.split()[-1]
-            if re.fullmatch(r"[0-9.eE+-]+", text[s:e].strip() or "x") and unit:
-                fixes.append(CodeAction(f"write it in {unit}", d, (Edit(e, e, f" {unit}"),)))
+        if d.code == "U003":
+            fixes += self._unit_fix(d, s, e)
         if d.code == "I001" and d.help and "join the two with ','" in d.help and d.notes and d.notes[0].span is not None:
             ns = d.notes[0].span
             n_end = self.index.offset(ns.end_line - 1, ns.end_col - 1)
             between = text[n_end:s]
             if between.strip() == "/":
-                k = n_end + between.index("/")
-                fixes.append(CodeAction("join the two groups with ','", d, (Edit(k, k + 1, ","),)))
+                fixes.append(CodeAction("join the two groups with ','", d, (Edit(n_end, s, ", "),)))
         return fixes
+
+
+def _unit_wanted(d: Diagnostic) -> str | None:
+    """The unit a U003 asks for: its help's, or the one its message's dimension is written in."""
+    from .. import units as U
+
+    if d.help and re.search(r"e\.g\. ", d.help):
+        return d.help.split()[-1]
+    for dim, (name, unit) in U.DIMENSION_NAMES.items():
+        if unit and d.message.endswith(f"{name} ({unit})"):
+            return unit
+    return None
 
 
 def _expr_text(e) -> str:
