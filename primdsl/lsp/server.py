@@ -186,6 +186,14 @@ def build_server() -> PrimServer:
         ls.files.pop(params.text_document.uri, None)
         ls.publish(params.text_document.uri)
 
+    @ls.feature(T.WORKSPACE_DID_CHANGE_WATCHED_FILES)
+    @_guard()
+    def watched_files_changed(ls: PrimServer, params: T.DidChangeWatchedFilesParams):
+        # a library an open file imports may have changed: check every open file again
+        for uri in list(ls.files):
+            ls.files.pop(uri, None)
+            ls.publish(uri)
+
     @ls.feature(T.TEXT_DOCUMENT_DID_CLOSE)
     @_guard()
     def did_close(ls: PrimServer, params: T.DidCloseTextDocumentParams):

@@ -129,6 +129,27 @@ def test_quick_fixes_for_a_missing_unit_and_a_join(server):
     assert a["title"] == "write it in mm" and _apply(text, a["edit"]["changes"][uri]) == TOWEL
 
 
+def _utf16(s: str) -> int:
+    return len(s.encode("utf-16-le")) // 2
+
+
+def test_positions_are_utf16_columns(server):
+    text = 'task t "a towel \U0001F9FA and a caf\u00e9"\nfinger f1\nface 1 "\u00e9\U0001F9FA" normal (0, 0, 1)\n' \
+           'state A "\U0001F9FA\U0001F9FA" { Serch1(f1) }\n'
+    uri, diags = _open(server, "wide.prim", text)
+    (d,) = [d for d in diags if d["code"] == "N001"]
+    line = text.split("\n")[3]
+    col = line.index("Serch1")
+    assert d["range"]["start"] == {"line": 3, "character": _utf16(line[:col])} and _utf16(line[:col]) == col + 2
+    assert d["range"]["end"]["character"] == _utf16(line[:col]) + len("Serch1(f1)")
+    # a position the client counts in UTF-16 comes back as the same name: hover on f1 in the action
+    k = _utf16(line[: line.index("f1)")])
+    h = server.request("textDocument/hover", _at(uri, {"line": 3, "character": k}))
+    assert h["contents"]["value"].startswith("**finger f1**") and h["range"]["start"]["character"] == k
+    face = server.request("textDocument/hover", _at(uri, {"line": 3, "character": _utf16(line[:col]) + 5}))
+    assert "normal `(0, 0, 1)`" in face["contents"]["value"]
+
+
 def test_hover(server):
     uri, _ = _open(server, "hover.prim", TOWEL)
 
@@ -186,6 +207,8 @@ def test_definition_and_references(server):
     assert d == [{"uri": uri, "range": {"start": _pos(TOWEL, "param r2", 6), "end": _pos(TOWEL, "param r2", 8)}}]
     d = server.request("textDocument/definition", _at(uri, _pos(TOWEL, "-> gap_missed", 4)))
     assert d[0]["range"]["start"] == _pos(TOWEL, "failure gap_missed", 8)
+    d = server.request("textDocument/definition", _at(uri, _pos(TOWEL, "Press1(f1)", 7)))
+    assert d[0]["range"]["start"] == _pos(TOWEL, "finger f1", 7)
     d = server.request("textDocument/definition", _at(uri, _pos(TOWEL, "then probe", 6)))
     assert d[0]["range"]["start"] == _pos(TOWEL, "step probe", 5)
     refs = server.request("textDocument/references", {**_at(uri, _pos(TOWEL, "param r2", 6)),
