@@ -10,12 +10,11 @@ here imports pygls, numpy, mujoco or matplotlib.
 from __future__ import annotations
 
 import re
-from dataclasses import field
 from pathlib import Path
 
 from .. import ir
 from ..diagnostics import Diagnostic
-from ..primitives import BUILTINS, DECL_PROPS, LOWERINGS, PrimitiveDef
+from ..primitives import BUILTINS, DECL_PROPS, PrimitiveDef
 from ..records import record
 from .index import (ACTORS_BUILTIN, ITEM_KEYWORDS, KEYWORDS, TOP_KEYWORDS, Index, Occurrence, Symbol, build_index,
                     split_action)
@@ -757,14 +756,10 @@ def _unit_wanted(d: Diagnostic) -> str | None:
 
 
 def _expr_text(e) -> str:
+    """An IR expression as the formatter writes it (for values from another file)."""
     from ..formatter import expr
 
-    if isinstance(e, ir.Vector) or not hasattr(e, "kind"):
-        try:
-            return expr(e) if hasattr(e, "kind") else str(e)
-        except Exception:
-            return str(e)
     try:
         return expr(e)
-    except Exception:
+    except Exception:  # noqa: BLE001 - an expression the formatter cannot print: its repr
         return str(e)

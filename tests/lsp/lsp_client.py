@@ -3,7 +3,6 @@ and Content-Length framing, as an editor does. Used by tests/lsp and bench/lsp_l
 from __future__ import annotations
 
 import json
-import queue
 import subprocess
 import sys
 import threading
