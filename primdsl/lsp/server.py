@@ -13,6 +13,7 @@ import functools
 import traceback
 
 from lsprotocol import types as T
+from pygls.exceptions import JsonRpcInvalidParams
 from pygls.lsp.server import LanguageServer
 from pygls.uris import to_fs_path
 
@@ -143,7 +144,8 @@ def _text_of(a: Analysis, path: str) -> str | None:
     return src.text if src is not None else None
 
 
-server = None
+class RefusedRequest(JsonRpcInvalidParams):
+    """A request the server answers with an error on purpose (a rename to a taken name)."""
 
 
 def _guard(default=None):
@@ -154,6 +156,8 @@ def _guard(default=None):
         def inner(ls: PrimServer, params):
             try:
                 return fn(ls, params)
+            except RefusedRequest:
+                raise
             except Exception as exc:  # noqa: BLE001 - a bug must not stop the server
                 ls.window_log_message(T.LogMessageParams(
                     type=T.MessageType.Error,
@@ -249,13 +253,12 @@ def build_server() -> PrimServer:
         return ls.offset_range(a.text, *got)
 
     @ls.feature(T.TEXT_DOCUMENT_RENAME)
+    @_guard()
     def rename(ls: PrimServer, params: T.RenameParams):
         a = ls.analyse(params.text_document.uri)
         got = a.rename(ls.offset(a, params.position), params.new_name)
         if isinstance(got, str):
-            from pygls.exceptions import JsonRpcInvalidParams
-
-            raise JsonRpcInvalidParams(got)  # the client shows why
+            raise RefusedRequest(got)  # an error answer: the client shows why
         edits = [T.TextEdit(range=ls.offset_range(a.text, e.start, e.end), new_text=e.new_text) for e in got]
         return T.WorkspaceEdit(changes={params.text_document.uri: edits})
 

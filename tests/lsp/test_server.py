@@ -382,3 +382,17 @@ def test_without_pygls_a_one_line_hint_and_exit_2():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=30)
     assert r.returncode == 2
     assert r.stderr.strip() == "primdsl lsp: the language server needs pygls: pip install 'primdsl[lsp]'"
+
+
+def test_a_changed_library_is_checked_again(server):
+    lib = server.dir / "mylib.prim"
+    lib.write_text('primitive Flick "flick a switch" {\n    force = false\n    dof = 1\n    motion = line\n'
+                   '    lowers = hold\n}\n', encoding="utf-8")
+    text = ('import "mylib.prim"\ntask t\nfinger f1\nface 1 normal (0, 0, 1)\n\n'
+            'state A "flick" {\n    Flick1(f1)\n}\n')
+    uri, diags = _open(server, "uses_lib.prim", text)
+    assert [d for d in diags if d["severity"] == 1] == []
+    lib.write_text(lib.read_text(encoding="utf-8").replace("Flick", "Flip"), encoding="utf-8")
+    server.notify("workspace/didChangeWatchedFiles", {"changes": [{"uri": lib.resolve().as_uri(), "type": 2}]})
+    got = server.wait_for("textDocument/publishDiagnostics", lambda p: p["uri"] == uri)["params"]["diagnostics"]
+    assert [d["code"] for d in got if d["severity"] == 1] == ["N001"]
