@@ -562,22 +562,22 @@ class Analysis:
         return [Edit(o.start, o.end, new_name) for o in self.index.references(sym)]
 
     # ------------------------------------------------------------------ formatting
-    def formatted(self) -> str | None:
-        """The text as `primdsl fmt` would write it; None when fmt refuses the file."""
+    def formatted(self) -> tuple[str | None, str]:
+        """(the text as `primdsl fmt` would write it, '') or (None, why fmt refuses the file)."""
         from ..formatter import Unprintable, canonical_order, format_task
         from ..loader import load_text
 
         doc = load_text(self.text, self.path, check=False)
         if not doc.parsed or doc.task is None:
-            return None
+            return None, "it does not parse"
         try:
             out = format_task(doc.task, doc.comments, doc.blank_lines)
-        except Unprintable:
-            return None
+        except Unprintable as exc:
+            return None, f"cannot print it: {exc}"
         again = load_text(out, self.path, check=False)
         if not again.parsed or again.task != canonical_order(doc.task):
-            return None
-        return out
+            return None, "internal error: the formatted text would not read back the same (please report it)"
+        return out, ""
 
     # ------------------------------------------------------------------ symbols
     def symbols(self) -> list[DocSymbol]:

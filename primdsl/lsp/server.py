@@ -266,10 +266,9 @@ def build_server() -> PrimServer:
     @_guard()
     def formatting(ls: PrimServer, params: T.DocumentFormattingParams):
         a = ls.analyse(params.text_document.uri)
-        out = a.formatted()
+        out, why = a.formatted()
         if out is None:
-            ls.window_show_message(T.ShowMessageParams(type=T.MessageType.Warning,
-                                                       message="primdsl fmt: not formatted: the file does not parse"))
+            ls.window_show_message(T.ShowMessageParams(type=T.MessageType.Warning, message=f"not formatted: {why}"))
             return None
         if out == a.text:
             return []

@@ -290,6 +290,8 @@ def test_formatting_is_fmt(server, tmp_path):
     uri, _ = _open(server, "broken.prim", TOWEL + "\nstate {\n")
     assert server.request("textDocument/formatting", {"textDocument": {"uri": uri},
                                                      "options": {"tabSize": 4, "insertSpaces": True}}) is None
+    said = server.wait_for("window/showMessage")["params"]
+    assert said["message"] == "not formatted: it does not parse" and said["type"] == 2
 
 
 def test_document_symbols(server):
@@ -396,3 +398,14 @@ def test_a_changed_library_is_checked_again(server):
     server.notify("workspace/didChangeWatchedFiles", {"changes": [{"uri": lib.resolve().as_uri(), "type": 2}]})
     got = server.wait_for("textDocument/publishDiagnostics", lambda p: p["uri"] == uri)["params"]["diagnostics"]
     assert [d["code"] for d in got if d["severity"] == 1] == ["N001"]
+
+
+def test_an_error_in_an_imported_file_is_shown_at_the_import(server):
+    lib = server.dir / "badlib.prim"
+    lib.write_text('primitive Flick "flick" {\n    lowers = hold\n}\n\nstate S {\n    Flick1(f1)\n}\n', encoding="utf-8")
+    text = 'import "badlib.prim"\ntask t\nfinger f1\nface 1 normal (0, 0, 1)\n\nstate A "flick" {\n    Flick1(f1)\n}\n'
+    uri, diags = _open(server, "imports_bad.prim", text)
+    (d,) = [d for d in diags if d["code"] == "L003"]
+    assert d["range"]["start"] == {"line": 0, "character": 0}
+    (rel,) = [r for r in d["relatedInformation"] if r["location"]["uri"] == lib.resolve().as_uri()]
+    assert rel["location"]["range"]["start"]["line"] == 4 and rel["message"] == d["message"]
