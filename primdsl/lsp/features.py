@@ -244,7 +244,9 @@ class Analysis:
         scope = self.scope
         if sym.kind == "primitive":
             prim = self.primitive(sym.name)
-            return self.primitive_markdown(prim) if prim is not None else None
+            if prim is None:
+                return None
+            return self.primitive_markdown(prim) + self._settings_of(prim.name)
         if sym.kind == "param":
             p = scope.params.get(sym.name) if scope is not None else None
             if p is None and task is not None:
@@ -322,6 +324,22 @@ class Analysis:
                 return None
             return f"**sensed {s.name}** = `{self.slice(s.value.span) or _expr_text(s.value)}` (at {s.at} of its step or state)\n\n" + self._uses(sym)
         return None
+
+    def _settings_of(self, prim: str) -> str:
+        """What the file's `set` blocks give a primitive: the task's and each state's."""
+        task = self.doc.task
+        if task is None:
+            return ""
+        found = []
+        bodies = [("", task.settings)] + [(f" in state {st.name}", st.settings) for st in task.states]
+        for where, settings in bodies:
+            for st in settings:
+                if split_action(st.target.split("[")[0])[0] != prim or not st.values:
+                    continue
+                values = ", ".join(f"`{a.name} = {self.slice(a.value.span) or _expr_text(a.value)}`" for a in st.values)
+                line = f" (line {st.span.line})" if st.span is not None and st.span.file == self.path else ""
+                found.append(f"- `set {st.target}`{where}{line}: {values}")
+        return ("\n\nThis file sets:\n" + "\n".join(found)) if found else ""
 
     def primitive_markdown(self, p: PrimitiveDef) -> str:
         low = p.lowers

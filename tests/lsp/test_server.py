@@ -159,6 +159,7 @@ def test_hover(server):
     prim = hover("Search3(f2)", 1)
     assert "built-in primitive" in prim and "needs force information (a force sensor) | yes" in prim
     assert "| `stroke` | 40 mm |" in prim and "| `stiffness` | (0.02, 0.2, 0.2) N/mm |" in prim
+    assert "- `set Search3` in state C (line 108): `stiffness = k_search`" in prim and "`stroke = 60 mm`" in prim
     param = hover("f_ref =")
     assert "**param f_ref** = `0.5 N`" in param and "reference force of the impedance control" in param
     assert "used 1 time: line 112 (state C)" in param
