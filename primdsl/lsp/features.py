@@ -19,6 +19,40 @@ from ..records import record
 from .index import (ACTORS_BUILTIN, ITEM_KEYWORDS, KEYWORDS, TOP_KEYWORDS, Index, Occurrence, Symbol, build_index,
                     split_action)
 
+#: what a keyword means, for hover (docs/language.md has the whole story)
+KEYWORD_DOCS = {
+    "import": "`import \"michelman\"`: primitives and parameters of a library (shipped, or a file relative to this one)",
+    "task": "`task NAME \"what it does\"`: the task's name; every file begins with it",
+    "frame": "`frame \"...\"`: where the task frame's origin and axes are",
+    "plane": "`plane xz`: the plane the task moves in",
+    "scene": "`scene NAME`: the simulation scene `primdsl run` uses",
+    "initial": "`initial STATE`: the state the program starts in (default: the first)",
+    "finger": "`finger NAME \"...\"`: a task finger (mapped to a real hand's finger by the analysis)",
+    "face": "`face ID \"...\" normal (x, y, z)`: a task face of the object, with its outward normal",
+    "param": "`param NAME = VALUE \"...\"`: a named value with its unit",
+    "primitive": "`primitive NAME { ... }`: a new primitive: its properties and the lowering it uses",
+    "set": "`set TARGET { name = value }`: settings of a primitive (top level: every use) or of an action of the state",
+    "state": "`state NAME \"...\" { ... }`: an action state: its functional finger isolation form, settings, steps, guards",
+    "transition": "`transition A -> B { ... }`: the subsidiary action between two action states",
+    "failure": "`failure NAME \"...\"`: a failure state: the program ends there",
+    "use": "`use N`: which alternative ('or') of the isolation form runs",
+    "spec": "`spec { FINGER: x p, y f(...), z i(...) }`: Michelman's hybrid position/force table, per finger and axis",
+    "sense": "`sense NAME = EXPR [at start]`: a value sensed while running, usable later",
+    "step": "`step NAME \"...\" { ... }`: motions that run together until done or a guard fires",
+    "move": "`move WHO to|by POINT` or `along DIRECTION`: a position-controlled motion of a finger or the hand",
+    "touch": "`touch FINGER on FACE`: a guarded move along the face's inward normal until contact",
+    "hold": "`hold FINGER until ...`: keep position",
+    "until": "`until COND`: the step (or state) is done when it holds",
+    "when": "`when COND -> TARGET`: leave for a step, state or failure when it holds",
+    "then": "`then TARGET`: where to go when the step is done, instead of the next step",
+    "timeout": "`timeout DURATION [-> TARGET]`: give up after this long (default target: the failure timeout)",
+    "or": "`or`: separates alternative descriptions of one action state (in a condition: either holds)",
+    "and": "`and`: both conditions hold",
+    "not": "`not`: the condition does not hold",
+    "for": "`COND for DURATION`: true once it has held this long",
+    "speed": "`speed VALUE`: the speed of a motion",
+}
+
 RENAMABLE = ("param", "state", "failure", "step", "sensed", "finger")
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -193,6 +227,8 @@ class Analysis:
         text = None
         if occ.symbol is not None:
             text = self._hover_symbol(occ.symbol, occ)
+        elif occ.role == "keyword":
+            text = KEYWORD_DOCS.get(self.text[occ.start:occ.end])
         elif occ.role == "setting":
             text = self._hover_setting(occ)
         elif occ.role == "property":
