@@ -172,6 +172,7 @@ def test_hover(server):
     setting = hover("stroke = 60 mm")
     assert "stroke length" in setting and "default: 40 mm" in setting
     assert "a length" in hover("stroke = 60 mm", 12)
+    assert "the subsidiary action between two action states" in hover("transition B -> C")
     assert hover("# Picking", 3) is None
 
 
