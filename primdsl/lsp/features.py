@@ -788,6 +788,11 @@ class Analysis:
                     break
         if d.code == "U003":
             fixes += self._unit_fix(d, s, e)
+        if d.code == "P005":  # press1(f1): a primitive starts with a capital letter
+            word = re.match(r"[A-Za-z_][A-Za-z0-9_]*", text[s:e])
+            if word is not None:
+                fixes.append(CodeAction(f"write {word.group(0)[:1].upper() + word.group(0)[1:]}", d,
+                                        (Edit(s, s + 1, word.group(0)[:1].upper()),)))
         if d.code == "I001" and d.help and "join the two with ','" in d.help and d.notes and d.notes[0].span is not None:
             ns = d.notes[0].span
             n_end = self.index.offset(ns.end_line - 1, ns.end_col - 1)

@@ -126,6 +126,12 @@ def test_quick_fixes_for_a_missing_unit_and_a_join(server):
     (a,) = server.request("textDocument/codeAction", {"textDocument": {"uri": uri}, "range": d["range"],
                                                      "context": {"diagnostics": [d]}})
     assert a["title"] == "write it in mm" and _apply(text, a["edit"]["changes"][uri]) == TOWEL
+    text = TOWEL.replace("    Grasp12(f1, f2)/Support2(env)", "    grasp12(f1, f2)/Support2(env)")
+    uri, diags = _open(server, "fixes3.prim", text)
+    (d,) = [d for d in diags if d["code"] == "P005"]
+    (a,) = server.request("textDocument/codeAction", {"textDocument": {"uri": uri}, "range": d["range"],
+                                                     "context": {"diagnostics": [d]}})
+    assert a["title"] == "write Grasp12" and _apply(text, a["edit"]["changes"][uri]) == TOWEL
 
 
 def _utf16(s: str) -> int:
