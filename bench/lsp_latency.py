@@ -8,9 +8,9 @@ with numpy, mujoco and matplotlib made unimportable: the check path's imports on
 opens the file and sends `--edits` incremental `didChange`s, alternately changing a
 parameter's value and typing an error into a state (`Search3` -> `Serch3` and back);
 the latency of an edit is the time from writing its `didChange` to reading the
-`publishDiagnostics` of its version. Also measured, in the same run: a hover and a
-completion right after a change (they build the symbol index), and `primdsl.loads` of
-the same text in this process (what the server's check costs without the protocol).
+`publishDiagnostics` of its version. Also measured, in the same run: a hover right after
+a change (it builds the symbol index), a completion, the semantic tokens, and, after each edit, `primdsl.loads` of the same text
+in this process (what the server's check costs without the protocol: the ratio).
 Target: a median under 100 ms for the diagnostics.
 """
 from __future__ import annotations
@@ -39,7 +39,10 @@ def _q(xs: list[float]) -> dict:
 
 
 def run(path: Path, edits: int) -> dict:
+    from primdsl import api
+
     text = path.read_text(encoding="utf-8")
+    api.loads(text, str(path))  # warm: the parser's tables
     c = Client(cwd=ROOT)
     try:
         t0 = time.perf_counter()
@@ -51,7 +54,9 @@ def run(path: Path, edits: int) -> dict:
         k_param = next(i for i, ln in enumerate(lines) if ln.startswith("param f_ref = 0.5 N"))
         k_state = next(i for i, ln in enumerate(lines) if ln.strip() == "Grasp12(f1, env)/Search3(f2)")
         col = lines[k_state].index("Search3")
-        diag_ms, errors_seen, hover_ms, completion_ms = [], 0, [], []
+        diag_ms, errors_seen, hover_ms, completion_ms, tokens_ms = [], 0, [], [], []
+        clean_local: list[float] = []
+        dirty_local: list[float] = []
         clean_ms: list[float] = []  # the file checks clean: every pass and the lowering's checks run
         dirty_ms: list[float] = []  # an unknown primitive: the lowering's checks are skipped
         broken = False
@@ -71,6 +76,12 @@ def run(path: Path, edits: int) -> dict:
             diag_ms.append((msg["_received"] - t) * 1000)
             errors_seen += bool(msg["params"]["diagnostics"])
             (dirty_ms if msg["params"]["diagnostics"] else clean_ms).append(diag_ms[-1])
+            # the same text checked in this process, right after: the ratio is what the protocol costs
+            ln = rng["start"]["line"]
+            lines[ln] = lines[ln][: rng["start"]["character"]] + new + lines[ln][rng["end"]["character"]:]
+            t = time.perf_counter()
+            api.loads("\n".join(lines), str(path))
+            (dirty_local if msg["params"]["diagnostics"] else clean_local).append((time.perf_counter() - t) * 1000)
             if v % 5 == 0:
                 at = {"textDocument": {"uri": uri}, "position": {"line": k_param, "character": 7}}
                 t = time.perf_counter()
@@ -80,17 +91,12 @@ def run(path: Path, edits: int) -> dict:
                 c.request("textDocument/completion", {"textDocument": {"uri": uri},
                                                       "position": {"line": k_state + 1, "character": 4}})
                 completion_ms.append((time.perf_counter() - t) * 1000)
+                t = time.perf_counter()
+                c.request("textDocument/semanticTokens/full", {"textDocument": {"uri": uri}})
+                tokens_ms.append((time.perf_counter() - t) * 1000)
         logged = c.errors_logged()
     finally:
         c.close()
-    from primdsl import api
-
-    api.loads(text, str(path))
-    local = []
-    for _ in range(20):
-        t = time.perf_counter()
-        api.loads(text, str(path))
-        local.append((time.perf_counter() - t) * 1000)
     d = _q(diag_ms)
     return {
         "file": str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path),
@@ -98,8 +104,9 @@ def run(path: Path, edits: int) -> dict:
         "diagnostics": d, "edits_with_errors": errors_seen,
         "diagnostics_clean": _q(clean_ms), "diagnostics_with_an_error": _q(dirty_ms),
         "hover_after_change": _q(hover_ms), "completion_after_change": _q(completion_ms),
-        "loads_in_process": _q(local),
-        "clean_server_over_in_process": round(statistics.median(clean_ms) / statistics.median(local), 2),
+        "semantic_tokens": _q(tokens_ms),
+        "loads_in_process_clean": _q(clean_local), "loads_in_process_with_an_error": _q(dirty_local),
+        "clean_server_over_in_process": round(statistics.median(clean_ms) / statistics.median(clean_local), 2),
         "target_ms": TARGET_MS, "ok": d["median_ms"] < TARGET_MS and not logged and errors_seen == edits // 2,
         "server_errors": logged,
     }
@@ -123,10 +130,11 @@ def main(argv=None) -> int:
               f"max {d['max_ms']} ms over {d['n']} edits (target < {TARGET_MS:g} ms: {'ok' if res['ok'] else 'MISSED'})")
         print(f"  clean file: median {res['diagnostics_clean']['median_ms']} ms; with an error: median "
               f"{res['diagnostics_with_an_error']['median_ms']} ms")
-        print(f"  primdsl.loads in process: median {res['loads_in_process']['median_ms']} ms "
+        print(f"  primdsl.loads of the same texts in this process: clean median {res['loads_in_process_clean']['median_ms']} ms "
               f"(clean file, server / in-process: {res['clean_server_over_in_process']})")
         print(f"  hover after a change: median {res['hover_after_change']['median_ms']} ms; completion: "
-              f"{res['completion_after_change']['median_ms']} ms; start to first diagnostics "
+              f"{res['completion_after_change']['median_ms']} ms; semantic tokens: "
+              f"{res['semantic_tokens']['median_ms']} ms; start to first diagnostics "
               f"{res['startup_to_first_diagnostics_ms']} ms")
         if res["server_errors"]:
             print("  server errors:", *res["server_errors"], sep="\n    ")

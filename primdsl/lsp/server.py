@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import traceback
+from bisect import bisect_right
 
 from lsprotocol import types as T
 from pygls.exceptions import JsonRpcInvalidParams
@@ -47,27 +48,37 @@ class PrimServer(LanguageServer):
     def __init__(self) -> None:
         super().__init__("primdsl", __version__, text_document_sync_kind=T.TextDocumentSyncKind.Incremental)
         self.files: dict[str, Analysis] = {}
+        self._line_cache: dict[str, tuple[list[str], list[int]]] = {}
 
     # ------------------------------------------------------------------ positions
-    def _lines(self, text: str) -> list[str]:
-        return text.split("\n")
+    def _lines(self, text: str) -> tuple[list[str], list[int]]:
+        """The lines of a text and the offset each begins at (kept for the last few texts)."""
+        got = self._line_cache.get(text)
+        if got is None:
+            lines = text.split("\n")
+            starts = [0]
+            for ln in lines[:-1]:
+                starts.append(starts[-1] + len(ln) + 1)
+            got = self._line_cache[text] = (lines, starts)
+            if len(self._line_cache) > 8:
+                self._line_cache.pop(next(iter(self._line_cache)))
+        return got
 
     def units(self, s: str) -> int:
         return self.workspace.position_codec.client_num_units(s)
 
     def pos(self, text: str, line: int, col: int) -> T.Position:
         """A (line, code point) position as the client counts (UTF-16 unless it chose otherwise)."""
-        lines = self._lines(text)
+        lines, _ = self._lines(text)
         if line >= len(lines):
             return T.Position(line=len(lines) - 1, character=self.units(lines[-1]))
         return T.Position(line=line, character=self.units(lines[line][:col]))
 
     def offset_range(self, text: str, start: int, end: int) -> T.Range:
-        l0 = text.count("\n", 0, start)
-        c0 = start - (text.rfind("\n", 0, start) + 1)
-        l1 = text.count("\n", 0, end)
-        c1 = end - (text.rfind("\n", 0, end) + 1)
-        return T.Range(start=self.pos(text, l0, c0), end=self.pos(text, l1, c1))
+        _, starts = self._lines(text)
+        l0 = bisect_right(starts, start) - 1
+        l1 = bisect_right(starts, end) - 1
+        return T.Range(start=self.pos(text, l0, start - starts[l0]), end=self.pos(text, l1, end - starts[l1]))
 
     def line_range(self, text: str | None, r) -> T.Range:
         if text is None:  # another file's text is not at hand: columns as code points
@@ -78,18 +89,17 @@ class PrimServer(LanguageServer):
 
     def offset(self, a: Analysis, position: T.Position) -> int:
         """A client position as a character offset of the text."""
-        lines = self._lines(a.text)
+        lines, starts = self._lines(a.text)
         if position.line >= len(lines):
             return len(a.text)
-        line = lines[position.line]
         col = 0
         units = 0
-        for ch in line:
+        for ch in lines[position.line]:
             if units >= position.character:
                 break
             units += self.units(ch)
             col += 1
-        return sum(len(x) + 1 for x in lines[: position.line]) + col
+        return starts[position.line] + col
 
     # ------------------------------------------------------------------ files
     def analyse(self, uri: str) -> Analysis:
