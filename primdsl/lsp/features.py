@@ -615,6 +615,38 @@ class Analysis:
             return f"'{new_name}' is already the name of {clash[0]}"
         return [Edit(o.start, o.end, new_name) for o in self.index.references(sym)]
 
+    def highlights(self, offset: int) -> list[tuple[int, int, bool]]:
+        """(start, end, is the declaration) of every occurrence of the symbol at an offset."""
+        found = self.symbol_at(offset)
+        if found is None:
+            return []
+        return [(o.start, o.end, o.role == "def") for o in self.index.references(found[0])]
+
+    def folding_ranges(self) -> list[tuple[int, int, str]]:
+        """(first line, last line, kind) of every block over more than one line, and of runs of
+        comment lines; 0-based lines, the block's closing brace left visible."""
+        idx = self.index
+        out = []
+        for s, e, _ in idx.bodies:
+            a, b = idx.position(s)[0], idx.position(max(s, e - 1))[0]
+            if b - 1 > a:
+                out.append((a, b - 1, "region"))
+        run: list[int] = []
+        for t in idx.tokens:
+            if t.kind != "COMMENT":
+                continue
+            line = idx.position(t.start)[0]
+            if not idx.text[idx.offset(line, 0):t.start].strip():
+                if run and line == run[-1] + 1:
+                    run.append(line)
+                else:
+                    if len(run) > 1:
+                        out.append((run[0], run[-1], "comment"))
+                    run = [line]
+        if len(run) > 1:
+            out.append((run[0], run[-1], "comment"))
+        return sorted(out)
+
     # ------------------------------------------------------------------ formatting
     def formatted(self) -> tuple[str | None, str]:
         """(the text as `primdsl fmt` would write it, '') or (None, why fmt refuses the file)."""

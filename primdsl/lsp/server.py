@@ -253,6 +253,21 @@ def build_server() -> PrimServer:
         locs = a.references(ls.offset(a, params.position), include)
         return [ls.location(x, params.text_document.uri, a) for x in locs] or None
 
+    @ls.feature(T.TEXT_DOCUMENT_DOCUMENT_HIGHLIGHT)
+    @_guard()
+    def highlight(ls: PrimServer, params: T.DocumentHighlightParams):
+        a = ls.analyse(params.text_document.uri)
+        return [T.DocumentHighlight(range=ls.offset_range(a.text, s, e),
+                                    kind=T.DocumentHighlightKind.Write if is_def else T.DocumentHighlightKind.Read)
+                for s, e, is_def in a.highlights(ls.offset(a, params.position))] or None
+
+    @ls.feature(T.TEXT_DOCUMENT_FOLDING_RANGE)
+    @_guard()
+    def folding(ls: PrimServer, params: T.FoldingRangeParams):
+        a = ls.analyse(params.text_document.uri)
+        kinds = {"region": T.FoldingRangeKind.Region, "comment": T.FoldingRangeKind.Comment}
+        return [T.FoldingRange(start_line=s, end_line=e, kind=kinds[k]) for s, e, k in a.folding_ranges()]
+
     @ls.feature(T.TEXT_DOCUMENT_PREPARE_RENAME)
     @_guard()
     def prepare_rename(ls: PrimServer, params: T.PrepareRenameParams):

@@ -315,6 +315,18 @@ def test_document_symbols(server):
     assert lines == sorted(lines)
 
 
+def test_highlights_and_folding(server):
+    uri, _ = _open(server, "fold.prim", TOWEL)
+    hl = server.request("textDocument/documentHighlight", _at(uri, _pos(TOWEL, "sense x3", 7)))
+    assert [h["kind"] for h in hl] == [3, 2]  # written at `sense x3`, read in C -> D
+    folds = server.request("textDocument/foldingRange", {"textDocument": {"uri": uri}})
+    lines = TOWEL.split("\n")
+    state_c = _pos(TOWEL, "state C")["line"]
+    close_c = next(i for i, x in enumerate(lines) if x == "}" and i > state_c)
+    assert {"startLine": state_c, "endLine": close_c - 1, "kind": "region"} in folds
+    assert {"startLine": 0, "endLine": 7, "kind": "comment"} in folds  # the file's opening comment
+
+
 def _decode(data: list[int], legend: list[str]) -> list[tuple[int, int, int, str]]:
     out, line, col = [], 0, 0
     for i in range(0, len(data), 5):
@@ -363,7 +375,9 @@ def test_fuzz_inputs_through_did_change_never_crash_the_server(server):
         server.request("textDocument/hover", _at(uri, pos))
         server.request("textDocument/completion", _at(uri, pos))
         server.request("textDocument/definition", _at(uri, pos))
+        server.request("textDocument/documentHighlight", _at(uri, pos))
         if version % 4 == 0:
+            server.request("textDocument/foldingRange", {"textDocument": {"uri": uri}})
             server.request("textDocument/documentSymbol", {"textDocument": {"uri": uri}})
             server.request("textDocument/semanticTokens/full", {"textDocument": {"uri": uri}})
             server.request("textDocument/formatting", {"textDocument": {"uri": uri}, "options": {"tabSize": 4,
