@@ -2,8 +2,8 @@
 
 The server (`primdsl.lsp.server`, on pygls: `pip install 'primdsl[lsp]'`) publishes the
 diagnostics of `primdsl check` as a file is typed and answers hover, completion, go to
-definition, references, rename, formatting (`primdsl fmt`), document symbols, semantic
-tokens and quick fixes. What it answers is computed in `primdsl.lsp.features` and
+definition, references, highlights, rename, formatting (`primdsl fmt`), document symbols,
+folding, semantic tokens and quick fixes. What it answers is computed in `primdsl.lsp.features` and
 `primdsl.lsp.index` (no pygls there), from the public API: `primdsl.loads`, the
 formatter, the primitive library and Table I. docs/editor.md sets it up in VS Code,
 Neovim and Emacs.
