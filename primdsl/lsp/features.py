@@ -3,9 +3,9 @@
 `Analysis(text, path)` loads a text as `primdsl check` does (`primdsl.loads`: parse,
 imports, every check pass) and answers every request the server serves from it: the
 diagnostics, hover, completion, definition, references, highlights, rename, formatting,
-symbols, folding, semantic tokens and code actions. Positions here are character offsets into the text;
-`primdsl.lsp.server` converts them to the protocol's lines and UTF-16 columns. Nothing
-here imports pygls, numpy, mujoco or matplotlib.
+symbols, folding, semantic tokens and code actions. Positions here are character
+offsets into the text; `primdsl.lsp.server` converts them to the protocol's lines and
+UTF-16 columns. Nothing here imports pygls, numpy, mujoco or matplotlib.
 """
 from __future__ import annotations
 
