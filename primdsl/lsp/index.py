@@ -83,7 +83,7 @@ class Occurrence:
 
 
 def lex(text: str) -> list[Token]:
-    """The tokens of a text, without whitespace and newlines (kept as NL tokens)."""
+    """The tokens of a text: whitespace dropped, newlines kept (NL tokens), comments kept."""
     out: list[Token] = []
     prev_sig: Token | None = None
     pos = 0
@@ -128,6 +128,8 @@ def split_action(word: str) -> tuple[str, str]:
 
 @record(frozen=False, kw_only=False)
 class Index:
+    """The names of one text (see the module docstring), sorted by where they begin."""
+
     text: str
     path: str
     tokens: list[Token] = field(default_factory=list)
@@ -173,7 +175,7 @@ class Index:
         best = None
         best_len = None
         for s, e, name in self.bodies:
-            if s < offset <= e and (best_len is None or e - s < best_len):
+            if s < offset < e and (best_len is None or e - s < best_len):
                 best, best_len = name, e - s
         if best is None:
             return None
@@ -318,8 +320,8 @@ class _Walker:
             nxt = toks[i + 1] if i + 1 < n else None
             self._token(tok, prev, nxt)
             self.stmt.append(tok)
-        for kind, name, s in self.stack:  # blocks a half-typed file left open run to its end
-            self.idx.bodies.append((s, len(self.idx.text), f"{kind}:{name}"))
+        for kind, name, s in self.stack:  # blocks a half-typed file left open run past its end
+            self.idx.bodies.append((s, len(self.idx.text) + 1, f"{kind}:{name}"))
         return self.idx
 
     def _token(self, tok: Token, prev: Token | None, nxt: Token | None) -> None:
