@@ -496,19 +496,23 @@ class Analysis:
             return []
         return [Completion(f.id, "face", "face", f.description or "") for f in self.scope.faces.values()]
 
-    def _states(self) -> list[Completion]:
+    def _declared(self, kind: str) -> list[Completion]:
+        """The states (or failures) the text declares: from the index, so that a statement the
+        parser dropped still counts; descriptions from the parse."""
         task = self.doc.task
-        return [Completion(s.name, "state", "state", s.description or "") for s in (task.states if task else ())]
+        nodes = {n.name: n for n in ((task.states if kind == "state" else task.failures) if task else ())}
+        names = dict.fromkeys([*nodes, *(s.name for s in self.index.definitions if s.kind == kind)])
+        return [Completion(n, kind, kind, (nodes[n].description or "") if n in nodes else "") for n in names]
+
+    def _states(self) -> list[Completion]:
+        return self._declared("state")
 
     def _targets(self, scope: str) -> list[Completion]:
         out = []
         for sym in self.index.definitions:
             if sym.kind == "step" and sym.scope == scope:
                 out.append(Completion(sym.name, "step", f"step of {scope.replace(':', ' ', 1)}", sort="0" + sym.name))
-        out += self._states()
-        task = self.doc.task
-        out += [Completion(f.name, "failure", "failure", f.description or "") for f in (task.failures if task else ())]
-        return out
+        return out + self._states() + self._declared("failure")
 
     def _primitive_labels(self, *, snippet: bool, for_set: bool = False) -> list[Completion]:
         faces = [f for f in (self.scope.faces if self.scope is not None else {}) if f.isdigit() and len(f) == 1]
