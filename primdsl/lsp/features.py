@@ -233,7 +233,17 @@ class Analysis:
             text = self._hover_setting(occ)
         elif occ.role == "property":
             name = self.text[occ.start:occ.end]
-            if name in DECL_PROPS:
+            base = re.search(r"([A-Za-z_][A-Za-z0-9_]*)\s*(\))?\s*\.\s*$", self.text[max(0, occ.start - 80):occ.start])
+            if base is not None and base.group(2) is None and self.primitive(split_action(base.group(1))[0]):
+                prim = self.primitive(split_action(base.group(1))[0])
+                kind = prim.lowers.results.get(name)
+                what = {"bool": "a condition (true or false)", "number": "a number"}.get(kind or "", f"a {kind}")
+                text = (f"**{base.group(1)}.{name}**: {what}, a result of {prim.name}" if kind else
+                        f"**{base.group(1)}.{name}**: not a result of {prim.name} (its results: "
+                        f"{', '.join(prim.lowers.results) or 'none'})")
+            elif base is not None and name in ("x", "y", "z", "norm"):
+                text = f"**.{name}**: " + ("the length of the vector" if name == "norm" else f"its {name} component")
+            elif name in DECL_PROPS:
                 text = f"**{name}**: a property of a primitive declaration ({DECL_PROPS[name]})"
         elif occ.role == "function":
             from ..passes.exprs import FUNCTIONS

@@ -179,6 +179,9 @@ def test_hover(server):
     assert "stroke length" in setting and "default: 40 mm" in setting
     assert "a length" in hover("stroke = 60 mm", 12)
     assert "the subsidiary action between two action states" in hover("transition B -> C")
+    assert hover("Search3.gap", 8) == "**Search3.gap**: a length, a result of Search"
+    assert hover("Search3.found", 8) == "**Search3.found**: a condition (true or false), a result of Search"
+    assert hover("position(f2).x", 13) == "**.x**: its x component"
     assert hover("# Picking", 3) is None
 
 
