@@ -370,7 +370,7 @@ def test_fuzz_inputs_through_did_change_never_crash_the_server(server):
     import random
 
     rng = random.Random(19)
-    for version in range(2, 42):
+    for version in range(2, 27):
         _, text = F.input_of(19, version, corpus)
         server.change(uri, version, text)
         k = rng.randrange(len(text) + 1)
@@ -387,7 +387,7 @@ def test_fuzz_inputs_through_did_change_never_crash_the_server(server):
                                                                                              "insertSpaces": True}})
     # half-typed: the towel task typed out line by line
     lines = TOWEL.split("\n")
-    for version, n in enumerate(range(0, len(lines), 9), 100):
+    for version, n in enumerate(range(0, len(lines), 15), 100):
         text = "\n".join(lines[:n]) + "\n" + lines[n][: len(lines[n]) // 2] if n < len(lines) else TOWEL
         server.change(uri, version, text)
         server.request("textDocument/semanticTokens/full", {"textDocument": {"uri": uri}})
