@@ -6,79 +6,23 @@ not care about: Press holds the tangential axes). Claims of one functional finge
 (joined by ',') merge: weak yields to strong, equal strong claims agree, and two strong
 claims that differ are an error naming both primitive actions (M001).
 
-Lowerings (Nagata & Yamanobe, Michelman & Allen):
-  hold      Support: hold position
-  press     force along the face's inward normal
-  pull      force along the face's outward normal
-  grasp     the principle of the fixed surface: the fixed actor holds position along the
-            grasp line, the others push along their face's inward normal
-  search    impedance on every axis (the paper's K, D, M), reference force into the
-            face, a position stroke along `direction`
-  insert    force-limited push along `direction`; along the face's normal an impedance with
-            an up-and-down motion, lifting opposite to the contact force once wedged
-  roll      Michelman's log-roll: along (axis x outward normal) by radius*angle
-  translate position trajectory of `distance` along `direction`
+`lower_action` looks the primitive's lowering up in `LOWERINGS` and calls its function
+with a `Context` (the `LowerContext` of `primdsl.lower.lowerings`); the lowerings
+themselves are the modules of that package.
 """
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-
 from .. import ir
 from ..diagnostics import Note, Sink
-from ..primitives import BOOL, DIRECTION, INT, NAME, VECTOR, PrimitiveDef
 from ..passes.scope import ENV, Scope
+from ..primitives import PrimitiveDef
 from . import program as P
-from .exprs import AXIS_INDEX, Lowerer
+from .exprs import Lowerer
+from .lowerings import (
+    AXES, BOOL, DIRECTION, INT, LOWERINGS, NAME, VECTOR, Claim, GraspInfo, Lowered, axis_of, direction_axis, hold_program,
+)
 
-AXES = ("x", "y", "z")
-
-
-@dataclass
-class Claim:
-    prog: P.AxisProgram
-    strong: bool
-    action: str  # the primitive action, as written
-
-
-@dataclass
-class Lowered:
-    """What one primitive action lowers to."""
-
-    claims: dict[tuple[str, str], Claim] = field(default_factory=dict)
-    done: list[P.PCond] = field(default_factory=list)
-    activities: list[P.Activity] = field(default_factory=list)
-    grasp: "GraspInfo | None" = None
-
-
-@dataclass
-class GraspInfo:
-    """A grasp between fingers, for the acquisition states and the fixed-surface check."""
-
-    action: str
-    fixed: str | None  # the fixed finger (None when env is the fixed surface)
-    movers: list[tuple[str, str, float]]  # (finger, axis, sign of its inward normal on it)
-    axis: str
-    force: P.PExpr
-    acquire: bool
-    speed: P.PExpr
-    touch_force: P.PExpr
-    close_force: P.PExpr
-    travel: float
-    all_fingers: list[tuple[str, str, float]] = field(default_factory=list)
-
-
-def axis_of(vec: tuple[float, float, float]) -> tuple[str, float] | None:
-    """('z', -1.0) for (0, 0, -1); None when the vector is not along a task axis."""
-    big = [i for i, v in enumerate(vec) if abs(v) > 1e-9]
-    if len(big) != 1:
-        return None
-    i = big[0]
-    return AXES[i], math.copysign(1.0, vec[i])
-
-
-def direction_axis(d: str) -> tuple[str, float]:
-    return d[1], (1.0 if d[0] == "+" else -1.0)
+__all__ = ["AXES", "Claim", "GraspInfo", "Lowered", "ParamValues", "Context", "axis_of", "direction_axis", "lower_action", "merge"]
 
 
 class ParamValues:
@@ -156,238 +100,94 @@ class ParamValues:
         return getattr(value, "span", None) if kind == "ir" else None
 
 
-def _hold(source: str, span) -> P.AxisProgram:
-    return P.AxisProgram(mode="p", source=source, span=span)
-
-
-def _scaled(e: P.PExpr, k: float) -> P.PExpr:
-    if isinstance(e, P.Const):
-        return P.Const(value=e.value * k)
-    if k == 1.0:
-        return e
-    if k == -1.0:
-        return P.Op(op="neg", args=(e,))
-    return P.Op(op="*", args=(P.Const(value=k), e))
-
-
 def _face_of(a: ir.PrimitiveAction, i: int) -> str:
     if not a.faces:
         return ""
     return a.faces[i] if len(a.faces) > 1 else a.faces[0]
 
 
-def lower_action(a: ir.PrimitiveAction, state: ir.State | None, scope: Scope, low: Lowerer, sink: Sink,
-                 last_face: dict[str, str]) -> Lowered:
-    prim = scope.primitives[a.primitive]
-    pv = ParamValues(prim, a, state, scope.task, low, sink)
-    out = Lowered()
-    label, text = a.label, str(a)
-    fingers = [(i, x) for i, x in enumerate(a.actors) if x != ENV]
+class Context:
+    """One primitive action in one state, as its lowering function sees it (the interface
+    is `primdsl.lower.lowerings.LowerContext`)."""
 
-    def claim(f: str, axis: str, prog: P.AxisProgram, strong: bool = True) -> None:
-        out.claims[(f, axis)] = Claim(prog, strong, text)
+    def __init__(self, a: ir.PrimitiveAction, pv: ParamValues, low: Lowerer, sink: Sink, last_face: dict[str, str],
+                 out: Lowered) -> None:
+        self.action = a
+        self.text = str(a)
+        self.label = a.label
+        self.span = a.span
+        self.with_env = ENV in a.actors
+        self.fingers = [(i, x) for i, x in enumerate(a.actors) if x != ENV]
+        self.done = out.done
+        self.activities = out.activities
+        self._pv, self._low, self._sink, self._last_face, self._out = pv, low, sink, last_face, out
 
-    def hold_rest(f: str, used: set[str]) -> None:
-        for ax in AXES:
-            if ax not in used:
-                claim(f, ax, _hold(text, a.span), strong=False)
+    @property
+    def grasp(self) -> GraspInfo | None:
+        return self._out.grasp
 
-    def normal(i: int) -> tuple[str, float] | None:
-        fid = _face_of(a, i)
-        n = low.inward(fid)
-        got = axis_of(n)
+    @grasp.setter
+    def grasp(self, info: GraspInfo | None) -> None:
+        self._out.grasp = info
+
+    def param(self, name: str):
+        return self._pv.get(name)
+
+    def const(self, name: str, default: float = 0.0) -> float:
+        return self._pv.const(name, default)
+
+    def unknown(self, name: str) -> None:
+        self._pv.unknown(name)
+
+    def param_span(self, name: str):
+        return self._pv.span(name)
+
+    def face(self, i: int) -> str:
+        return _face_of(self.action, i)
+
+    def inward(self, face: str) -> tuple[float, float, float]:
+        return self._low.inward(face)
+
+    def normal(self, i: int) -> tuple[str, float] | None:
+        fid = self.face(i)
+        got = axis_of(self._low.inward(fid))
         if got is None:
-            sink.error("M002", f"{text}: the normal of face {fid} is not along a task axis; hybrid specifications are per axis", a.span)
+            self.error("M002", f"{self.text}: the normal of face {fid} is not along a task axis; hybrid specifications are per axis")
         return got
 
-    kind = prim.lowering
-    if kind == "none":
+    def last_face(self, finger: str) -> str | None:
+        return self._last_face.get(finger)
+
+    def touched(self, finger: str, i: int) -> None:
+        self._last_face[finger] = self.face(i)
+
+    def claim(self, finger: str, axis: str, prog: P.AxisProgram, strong: bool = True) -> None:
+        self._out.claims[(finger, axis)] = Claim(prog, strong, self.text)
+
+    def hold_rest(self, finger: str, used: set[str]) -> None:
+        for ax in AXES:
+            if ax not in used:
+                self.claim(finger, ax, hold_program(self.text, self.span), strong=False)
+
+    def error(self, code: str, message: str, span=None, help: str | None = None) -> None:
+        self._sink.error(code, message, span or self.span, **({"help": help} if help else {}))
+
+    def warning(self, code: str, message: str, span=None, help: str | None = None) -> None:
+        self._sink.warning(code, message, span or self.span, **({"help": help} if help else {}))
+
+
+def lower_action(a: ir.PrimitiveAction, state: ir.State | None, scope: Scope, low: Lowerer, sink: Sink,
+                 last_face: dict[str, str]) -> Lowered:
+    """The claims, completion and activities of one primitive action in one state."""
+    prim = scope.primitives[a.primitive]
+    out = Lowered()
+    lowering = LOWERINGS[prim.lowering]
+    if lowering.lower is None:
         sink.error("M003", f"{a.primitive} has no lowering: it is declared for analysis only", a.span,
                    help="give it one with: lowers = press (or hold, pull, grasp, search, insert, roll, translate)")
         return out
-    if kind == "hold":
-        for _, f in fingers:
-            hold_rest(f, set())
-        return out
-    if kind in ("press", "pull"):
-        force = pv.get("force")
-        for i, f in fingers:
-            got = normal(i)
-            if got is None:
-                continue
-            ax, sign = got
-            s = sign if kind == "press" else -sign
-            claim(f, ax, P.AxisProgram(mode="f", force=_scaled(force, s), source=text, span=a.span))
-            hold_rest(f, {ax})
-            settle = pv.const("settle", 0.2)
-            if kind == "press":
-                fid = _face_of(a, i)
-                out.done.append(P.PCompare(op=">=", left=P.Measure(func="force_on", args=(f,), normal=low.inward(fid)),
-                                           right=_scaled(force, 0.8), hold=settle))
-            else:
-                out.done.append(P.PCompare(op=">=", left=P.Measure(func="elapsed"), right=P.Const(value=settle)))
-            last_face[f] = _face_of(a, i)
-        return out
-    if kind == "grasp":
-        return _grasp(a, prim, pv, scope, low, sink, out, claim, hold_rest, normal, last_face)
-    if kind == "search":
-        if not fingers:
-            return out
-        i, f = fingers[0]
-        got = normal(i)
-        if got is None:
-            return out
-        ax, sign = got
-        d = pv.get("direction") or "+z"
-        sax, ssign = direction_axis(d)
-        if sax == ax:
-            sink.error("M004", f"{text}: the stroke direction {d} is the face's normal; a search strokes along the face", a.span)
-            return out
-        k, damp, mass = pv.get("stiffness"), pv.get("damping"), pv.get("mass")
-        unknown = [n for n, v in (("stiffness", k), ("damping", damp), ("mass", mass)) if not isinstance(v, tuple)]
-        for n in unknown:
-            pv.unknown(n)
-        short = [(n, v) for n, v in (("stiffness", k), ("damping", damp), ("mass", mass)) if isinstance(v, tuple) and len(v) != 3]
-        for n, v in short:  # a parameter's vector: a literal of the wrong length is caught where it is written
-            sink.error("U005", f"{text}: '{n}' has one value per axis: 3 items, not {len(v)}", pv.span(n) or a.span)
-        if unknown or short:
-            return out
-        force = pv.get("force")
-        speed = pv.get("speed")
-        stroke = pv.get("stroke")
-        for axis in AXES:
-            j = AXIS_INDEX[axis]
-            prog = P.AxisProgram(
-                mode="i",
-                stiffness=k[j], damping=damp[j], mass=mass[j],
-                force=_scaled(force, sign) if axis == ax else P.Const(value=0.0),
-                target=_scaled(stroke, ssign) if axis == sax else None,
-                relative=axis == sax,
-                speed=speed if axis == sax else None,
-                source=text, span=a.span,
-            )
-            claim(f, axis, prog, strong=axis in (ax, sax))
-        params = {n: pv.const(n) for n in ("smooth", "prominence", "merge", "end_force", "end_distance", "min_rise", "climb")}
-        out.activities.append(P.Activity(kind="search", action=label, finger=f, axis=ax, stroke_axis=sax, sign=ssign * sign, params=params))
-        out.done.append(P.PAny(items=(P.Arrived(fingers=(f,)), P.PTruth(expr=P.Result(action=label, name="ended")))))
-        last_face[f] = _face_of(a, i)
-        return out
-    if kind == "insert":
-        if not fingers:
-            return out
-        i, f = fingers[0]
-        got = normal(i)
-        if got is None:
-            return out
-        nax, nsign = got
-        d = pv.get("direction")
-        if d is None:
-            prev = last_face.get(f)
-            pn = axis_of(low.inward(prev)) if prev else None
-            if pn is None:
-                sink.error("M005", f"{text}: no insertion direction: set it (direction = +x) or let the finger touch a face first", a.span)
-                return out
-            dax, dsign = pn
-        else:
-            dax, dsign = direction_axis(d)
-        if dax == nax:
-            sink.error("M004", f"{text}: the insertion direction is the face's normal; a finger inserts along the face", a.span)
-            return out
-        depth, speed = pv.get("depth"), pv.get("speed")
-        claim(f, dax, P.AxisProgram(mode="p", target=_scaled(depth, dsign), relative=True, speed=speed, source=text, span=a.span))
-        claim(f, nax, P.AxisProgram(mode="i", stiffness=pv.const("stiffness", 300.0), damping=pv.const("damping", 5.0),
-                                     force=P.Const(value=0.0), source=text, span=a.span))
-        hold_rest(f, {dax, nax})
-        params = {n: pv.const(n) for n in ("push_limit", "wedge_force", "lift_force", "max_force", "stall_time", "stall_distance", "backoff")}
-        params.update(amplitude=pv.const("dither"), frequency=pv.const("frequency"), retries=float(pv.get("retries") or 0),
-                      push_axis=float(AXIS_INDEX[dax]), push_sign=dsign)
-        out.activities.append(P.Activity(kind="insert", action=label, finger=f, axis=nax, sign=nsign, params=params))
-        out.done.append(P.Arrived(fingers=(f,)))
-        last_face[f] = _face_of(a, i)
-        return out
-    if kind == "roll":
-        radius, angle, speed = pv.get("radius"), pv.get("angle"), pv.get("speed")
-        if radius is None:
-            sink.error("M006", f"{text}: set its radius (e.g. radius = r, sensed after the grasp)", a.span)
-            return out
-        axis_dir = pv.get("axis") or "+z"
-        rax, rsign = direction_axis(axis_dir)
-        rvec = [0.0, 0.0, 0.0]
-        rvec[AXIS_INDEX[rax]] = rsign
-        dist = P.Op(op="*", args=(radius, angle)) if not (isinstance(radius, P.Const) and isinstance(angle, P.Const)) else P.Const(value=radius.value * angle.value)
-        for i, f in fingers:
-            n_in = low.inward(_face_of(a, i))
-            n_out = (-n_in[0], -n_in[1], -n_in[2])
-            t = (rvec[1] * n_out[2] - rvec[2] * n_out[1], rvec[2] * n_out[0] - rvec[0] * n_out[2], rvec[0] * n_out[1] - rvec[1] * n_out[0])
-            got = axis_of(t)
-            if got is None:
-                sink.error("M002", f"{text}: the roll moves finger {f} off the task axes", a.span)
-                continue
-            tax, tsign = got
-            claim(f, tax, P.AxisProgram(mode="p", target=_scaled(dist, tsign), relative=True, speed=speed,
-                                         delay=pv.const("delay"), source=text, span=a.span))
-            hold_rest(f, {tax})
-            last_face[f] = _face_of(a, i)
-        out.done.append(P.Arrived(fingers=tuple(f for _, f in fingers)))
-        return out
-    if kind == "translate":
-        dist, speed = pv.get("distance"), pv.get("speed")
-        for i, f in fingers:
-            d = pv.get("direction")
-            if d is None:
-                got = normal(i)
-                if got is None:
-                    continue
-                dax, dsign = got[0], -got[1]  # outward
-            else:
-                dax, dsign = direction_axis(d)
-            claim(f, dax, P.AxisProgram(mode="p", target=_scaled(dist, dsign), relative=True, speed=speed, source=text, span=a.span))
-            hold_rest(f, {dax})
-        out.done.append(P.Arrived(fingers=tuple(f for _, f in fingers)))
-        return out
-    return out
-
-
-def _grasp(a, prim, pv: ParamValues, scope: Scope, low: Lowerer, sink: Sink, out: Lowered, claim, hold_rest, normal, last_face) -> Lowered:
-    text = str(a)
-    force = pv.get("force")
-    actors = list(a.actors)
-    fingers = [(i, x) for i, x in enumerate(actors) if x != ENV]
-    if not fingers:
-        return out  # the environment holds it alone (Grasp2(env))
-    fixed = None
-    if ENV not in actors:
-        fixed = pv.get("fixed") or fingers[0][1]
-        if fixed not in [f for _, f in fingers]:
-            sink.error("M007", f"{text}: the fixed surface '{fixed}' is not one of its fingers", a.span)
-            fixed = fingers[0][1]
-    movers: list[tuple[str, str, float]] = []
-    everyone: list[tuple[str, str, float]] = []
-    axes_used: set[str] = set()
-    for i, f in fingers:
-        got = normal(i)
-        if got is None:
-            continue
-        ax, sign = got
-        axes_used.add(ax)
-        everyone.append((f, ax, sign))
-        last_face[f] = _face_of(a, i)
-        if f == fixed:
-            claim(f, ax, P.AxisProgram(mode="p", source=text + " (fixed surface)", span=a.span))
-        else:
-            claim(f, ax, P.AxisProgram(mode="f", force=_scaled(force, sign), source=text, span=a.span))
-            movers.append((f, ax, sign))
-            out.done.append(P.PCompare(op=">=", left=P.Measure(func="force_on", args=(f,), normal=low.inward(_face_of(a, i))),
-                                       right=_scaled(force, 0.8), hold=pv.const("settle", 0.2)))
-        hold_rest(f, {ax})
-    if len(axes_used) > 1:
-        sink.warning("W010", f"{text}: its faces' normals are not opposite; the grasp line is taken along {sorted(axes_used)[0]}", a.span)
-    acquire = bool(pv.get("acquire")) and len(fingers) >= 2
-    out.grasp = GraspInfo(
-        action=text, fixed=fixed, movers=movers, axis=sorted(axes_used)[0] if axes_used else "y", force=force,
-        acquire=acquire, speed=pv.get("speed"), touch_force=pv.get("touch_force"), close_force=pv.get("close_force"),
-        travel=pv.const("travel", 0.03), all_fingers=everyone,
-    )
+    pv = ParamValues(prim, a, state, scope.task, low, sink)
+    lowering.lower(Context(a, pv, low, sink, last_face, out))
     return out
 
 
