@@ -193,6 +193,12 @@ def lower_document(doc: Document, hand=None):
         if caps is None:
             return None, diags
     program, found = lower_task(doc.scope, caps=caps, hand_name=name)
+    if program is not None:
+        from .runtime.activities import check_activities
+
+        unknown = check_activities(program)  # K009: an activity the runtime cannot run
+        if unknown:
+            return None, diags + found + unknown
     return program, diags + found
 
 

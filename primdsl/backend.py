@@ -2,7 +2,7 @@
 
 A backend is anything that can hold, push or comply with a fingertip along the three
 axes of the task frame, and report what the fingertips feel and where they are. The
-interpreter (`primdsl.interpreter`) is the only caller; it runs at the backend's control
+interpreter (`primdsl.runtime.interpreter`) is the only caller; it runs at the backend's control
 period, sends one `AxisCommand` per finger axis whenever a setpoint changes (at most once
 per period), and decides every guard from `force()` and `position()` alone.
 
@@ -45,6 +45,18 @@ Vec3 = tuple[float, float, float]
 HAND = "hand"
 
 
+def ramp(start: float, rate: float, times: float, goal: float | None) -> float:
+    """Where a ramp's setpoint is: ``start + rate * times`` (how far it has gone: velocity
+    times period times periods), held at `goal` once it gets there; `rate` (not 0) has the
+    sign of the velocity. The one definition (`AxisCommand.setpoint`, the interpreter,
+    `MujocoBackend`); each caller groups the product as it has it at hand (``velocity *
+    period``, ``k``, or ``velocity * k``, ``period``), so its results stay bit for bit."""
+    x = start + rate * times
+    if goal is not None and (x - goal) * rate >= 0:
+        return goal
+    return x
+
+
 @dataclass(frozen=True, slots=True)
 class AxisCommand:
     """The setpoint of one finger axis for the coming control periods.
@@ -81,9 +93,7 @@ class AxisCommand:
         for a backend that `follows_ramps`: what the class docstring says, as code."""
         x = self.position
         if self.velocity:
-            x += self.velocity * period * k
-            if self.goal is not None and (x - self.goal) * self.velocity >= 0:
-                x = self.goal
+            x = ramp(x, self.velocity * period, k, self.goal)
         if self.dither:
             x += self.dither * math.sin(self.dither_phase + 2 * math.pi * self.dither_frequency * k * period)
         return x

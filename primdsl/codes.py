@@ -83,6 +83,7 @@ CODES: dict[str, str] = {
     "K006": "tangential over normal force at or above the friction coefficient",
     "K007": "a force guard that can never fire (warning)",
     "K008": "an open-ended guarded move without its own timeout (warning)",
+    "K009": "an activity of a kind no registered run-time activity runs",
     "H001": "hand analysis unavailable",
     "H002": "the task is not feasible on the hand given",
     "H003": "a hand profile that cannot be read",

@@ -159,10 +159,11 @@ class Activity:
 
     search: record (stroke position, normal force) of `finger` and find the gaps at exit;
     insert: pause the push while its force is high, move `axis` (the face's normal) up and
-    down, and push along the face's inward normal (`sign`) once wedged.
+    down, and push along the face's inward normal (`sign`) once wedged. Each kind is run
+    by its module of `primdsl.runtime.activities`.
     """
 
-    kind: Literal["search", "insert"]
+    kind: str  # a kind of primdsl.runtime.activities.ACTIVITIES: search, insert, ...
     action: str  # the action label it belongs to, e.g. 'Search3'
     finger: str
     axis: str  # search: the pushing (normal) axis; dither: the dithered axis

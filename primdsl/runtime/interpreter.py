@@ -26,11 +26,11 @@ import time as _time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from ..backend import AXES, HAND, AxisCommand, Backend, BackendFault
+from ..backend import AXES, HAND, AxisCommand, Backend, BackendFault, ramp
 from ..lower import program as P
 from ..source import Span
-
-AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+from .activities import ACTIVITIES
+from .activities.base import AXIS_INDEX
 CONTACT_FORCE = 0.1  # N: contact(f) is true above this force magnitude
 DEFAULT_TIMEOUT = 10.0  # s, for a state with no trajectory and no timeout of its own
 
@@ -129,6 +129,7 @@ class Interpreter:
         self._entry: dict = {}  # (finger, axis) -> its entry in _active
         self._next = -math.inf  # when a moving axis next starts or arrives
         self.search_log: dict[str, tuple[list[float], list[float]]] = {}
+        self._driver: _Driver | None = None  # what activities see of the interpreter
 
     # ------------------------------------------------------------------ readings
     def _pos(self, who: str):
@@ -320,10 +321,18 @@ class Interpreter:
         self.watch = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "watch"]
         self.exits = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "exit"]
         self.done = self.compile_cond(st.done)
-        self.acts = [_Search(self, a) if a.kind == "search" else _Insert(self, a) for a in st.activities]
+        self.acts = [self._start_activity(a) for a in st.activities]
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
         self.deadline = self.t + (st.timeout if st.timeout is not None else (2 * longest + 2.0 if longest is not None else DEFAULT_TIMEOUT))
+
+    def _start_activity(self, a: P.Activity):
+        kind = ACTIVITIES.get(a.kind)
+        if kind is None:  # the compiler reports it (K009); a program built by hand may still have one
+            raise _RunError(f"{a.action}: no run-time activity '{a.kind}' is registered", "program_error")
+        if self._driver is None:
+            self._driver = _Driver(self)
+        return kind.start(self._driver, a)
 
     def _setup_axes(self, st: P.PState) -> None:
         for ax in self.axes.values():  # where the backend has got to on a ramp
@@ -423,8 +432,7 @@ class Interpreter:
         k = self._tick - 1 - n
         if not v or k <= 0:
             return x
-        y = x + v * k * self.dt
-        return g if g is not None and (y - g) * v >= 0 else y
+        return ramp(x, v * k, self.dt, g)
 
     def _command_all(self) -> None:
         """Send this period's setpoints: every axis on entering a state; then, to a backend
@@ -628,109 +636,49 @@ class Interpreter:
         return None
 
 
-class _Search:
-    """Records (stroke position, normal force) and finds the gaps when the state ends."""
+class _Driver:
+    """The `AxisDriver` the interpreter offers its activities (`primdsl.runtime.activities`)."""
 
-    def __init__(self, it: Interpreter, act: P.Activity) -> None:
-        self.it, self.act = it, act
-        self.stroke: list[float] = []
-        self.force: list[float] = []
-        self.si = AXIS_INDEX[act.stroke_axis or "z"]
-        self.ni = AXIS_INDEX[act.axis]
-        self.inward = math.copysign(1.0, act.sign) if act.sign else 1.0
-        p = act.params
-        self.end_force, self.end_distance = p.get("end_force", 0.0), p.get("end_distance", 0.0)
-        self.contact_force = 2 * self.end_force  # over it the finger is on the face
-        self.seen_contact = False
-        self.low_since: float | None = None
-        self.done = False
-        it.results[f"{act.action}.ended"] = 0.0
-        # the sign of the normal axis: the force into the face is positive
-        st = it.cur.fingers[act.finger][act.axis]
-        self.into = 1.0 if (it.compile(st.force)() if st.force is not None else 1.0) >= 0 else -1.0
+    __slots__ = ("_it", "position", "force", "dt")
 
-    def tick(self) -> None:
-        finger = self.act.finger
-        pos = self.it._pos(finger)[self.si]
-        fn = self.it._force(finger)[self.ni] * self.into
-        self.stroke.append(pos)
-        self.force.append(fn)
-        if fn > self.contact_force:
-            self.seen_contact = True
-            self.low_since = None
-        elif self.seen_contact and fn < self.end_force and self.end_distance > 0:
-            if self.low_since is None:
-                self.low_since = pos
-            elif abs(pos - self.low_since) >= self.end_distance:
-                self.it.results[f"{self.act.action}.ended"] = 1.0
+    def __init__(self, it: Interpreter) -> None:
+        self._it = it
+        self.position = it._pos  # the interpreter's cached readings, as they are
+        self.force = it._force
+        self.dt = it.dt
 
-    def finish(self) -> None:
-        if self.done:
-            return
-        self.done = True
-        from ..patterns import detect_gaps
+    @property
+    def t(self) -> float:
+        return self._it.t
 
-        p = self.act.params
-        kw = {k: p[k] for k in ("smooth", "prominence", "merge", "min_rise", "climb") if p.get(k)}
-        res = detect_gaps(self.stroke, self.force, **kw)
-        label = self.act.action
-        self.it.results[f"{label}.gaps"] = float(len(res.gaps))
-        self.it.results[f"{label}.found"] = 1.0 if res.gaps else 0.0
-        if res.gaps:
-            self.it.results[f"{label}.gap"] = float(res.top_gap)
-        self.it.search_log[label] = (self.stroke, self.force)
+    def commanded_force(self, finger: str, axis: str) -> float:
+        return self._it.axes[(finger, axis)].force
 
+    def arrived(self, finger: str, axis: str) -> bool:
+        return self._it.axes[(finger, axis)].arrived
 
-class _Insert:
-    """Insert (A.9): the push pauses while its force is over `push_limit`; along the face's
-    normal (an impedance axis) an up-and-down motion, and once wedged (push force over
-    `wedge_force`) a lift force along the face's inward normal, opposite to the contact
-    force the face puts on the finger. Held back (paused) for `stall_time` in all since
-    it last made `stall_distance` of progress: result `stalled` (the retry guard watches
-    it); a push that creeps while mostly held back counts, one that moves freely does not."""
+    def hold_back(self, finger: str, axis: str) -> None:
+        it = self._it
+        it.axes[(finger, axis)].t0 += it.dt
+        it._dirty.add((finger, axis))
 
-    def __init__(self, it: Interpreter, act: P.Activity) -> None:
-        self.it, self.act = it, act
-        p = act.params
-        self.key = (act.finger, act.axis)
-        self.amp, self.freq = p.get("amplitude", 0.0), p.get("frequency", 0.0)
-        self.push_limit, self.wedge, self.lift = p.get("push_limit", 0.0), p.get("wedge_force", 0.0), p.get("lift_force", 0.0)
-        self.stall_time, self.stall_distance = p.get("stall_time", 0.0), p.get("stall_distance", 0.001)
-        self.pi = int(p.get("push_axis", 0))
-        self.psign = p.get("push_sign", 1.0)
-        self.push_key = (act.finger, AXES[self.pi])
-        self.push_ax = it.axes[self.push_key]
-        self.normal_ax = it.axes[self.key]
-        self.t0 = it.t
-        self.mean = 0.0
-        self.paused_for = 0.0  # time the push has been held since the last real progress
-        self.ref_x = it._pos(act.finger)[self.pi]
-        it.results[f"{act.action}.stalled"] = 0.0
-        it._dither[self.key] = (self.amp, self.freq, self.t0)
+    def set_force(self, finger: str, axis: str, force: float) -> None:
+        ax = self._it.axes[(finger, axis)]
+        if force != ax.force:
+            ax.force = force
+            self._it._dirty.add((finger, axis))
 
-    def tick(self) -> None:
-        it = self.it
-        f = it._force(self.act.finger)
-        push = f[self.pi] * self.psign
-        self.mean += 0.1 * (push - self.mean)  # about 10 periods of averaging
-        paused = self.push_limit > 0 and self.mean > self.push_limit and not self.push_ax.arrived
-        if paused:
-            self.push_ax.t0 += it.dt  # hold the push where it is
-            self.paused_for += it.dt
-            it._dirty.add(self.push_key)
-        x = it._pos(self.act.finger)[self.pi]
-        if abs(x - self.ref_x) >= self.stall_distance or self.push_ax.arrived:
-            self.ref_x, self.paused_for = x, 0.0  # real progress: start counting again
-        elif self.stall_time > 0 and self.paused_for >= self.stall_time:
-            it.results[f"{self.act.action}.stalled"] = 1.0
-        lift = self.act.sign * self.lift if self.mean > self.wedge else 0.0
-        if lift != self.normal_ax.force:
-            self.normal_ax.force = lift
-            it._dirty.add(self.key)
+    def dither(self, finger: str, axis: str, amplitude: float, frequency: float, t0: float) -> None:
+        self._it._dither[(finger, axis)] = (amplitude, frequency, t0)
 
-    def finish(self) -> None:
-        self.it._dither.pop(self.key, None)
-        self.normal_ax.force = 0.0
+    def stop_dither(self, finger: str, axis: str) -> None:
+        self._it._dither.pop((finger, axis), None)
+
+    def set_result(self, action: str, name: str, value: float) -> None:
+        self._it.results[f"{action}.{name}"] = value
+
+    def log_search(self, action: str, stroke: list[float], force: list[float]) -> None:
+        self._it.search_log[action] = (stroke, force)
 
 
 class _Stop(Exception):

@@ -53,7 +53,7 @@ from typing import Callable, Sequence
 import mujoco
 import numpy as np
 
-from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3
+from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp
 from primdsl.sim.rig import AXIS_INDEX, RigGains, RigLayout, add_rig
 from primdsl.sim.scene import Scene, SimHand, Verdict
 
@@ -291,8 +291,8 @@ class MujocoBackend:
             self._mode[i], self._K[i], self._D[i] = code, K, damp
 
     def _advance_ramps(self) -> None:
-        """`AxisCommand.setpoint` for every channel on a ramp or a dither, unrolled (it runs
-        every period) into the precomputed rows of `_ramps`."""
+        """`AxisCommand.setpoint` for every channel on a ramp or a dither, from the
+        precomputed rows of `_ramps` (it runs every period): the ramp by `ramp`."""
         ramps, pos = self._ramps, self._ctrl_pos
         ended = None
         for i, r in ramps.items():
@@ -302,10 +302,10 @@ class MujocoBackend:
                 continue  # the period it was sent in runs at the commanded target
             dx = r[1]
             if dx:
-                x = r[0] + dx * n
                 g = r[2]
-                if g is not None and (x - g) * dx >= 0:
-                    x = r[0] = g  # arrived: hold there
+                x = ramp(r[0], dx, n, g)
+                if x == g:
+                    r[0] = g  # arrived: hold there
                     r[1] = 0.0
                     self._ctrl_mot[i] -= r[4]
                     if not r[5]:

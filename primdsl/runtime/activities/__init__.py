@@ -1,0 +1,19 @@
+"""Run-time activities: behaviour beyond fixed setpoints, one module each, by kind.
+
+A lowering emits a `P.Activity` of some kind (``search``, ``insert``); `ACTIVITIES` maps
+the kind to an `ActivityType` whose `start(driver, activity)` the interpreter calls on
+entering the state, giving it an `AxisDriver` (the readings, and the few changes an
+activity may make to its axes: see `base`). The running activity `tick()`s every
+period and `finish()`es when the state is left. A kind with no activity is an error
+when the program is compiled (K009, `check_activities`).
+
+A package adds one with `register_activity(ActivityType(...))`, or by naming an
+`ActivityType` (or a module that registers one) in the entry-point group
+``primdsl.activities``, read the first time a kind is not found.
+"""
+from __future__ import annotations
+
+from .base import ACTIVITIES, Activity, ActivityType, AxisDriver, check_activities, register_activity
+from . import search, insert  # noqa: E401,F401  the built-in activities  isort:skip
+
+__all__ = ["ACTIVITIES", "Activity", "ActivityType", "AxisDriver", "check_activities", "register_activity"]
