@@ -453,15 +453,26 @@ class Interpreter:
             self._refresh_active()
         elif t >= self._next:
             self._send(self._active, t)  # the arriving ones included: they get their goal
+            if self._dirty:
+                self._send_dirty(t, self._entry)  # an activity's axes that are not among them
             self._refresh_active()
         elif self._dirty:  # an activity changed an axis (a paused push, a lift force)
             if self.hand_moving:
                 self._hand_offsets(t)
-            entry = self._entry
-            self._send([entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], self.axes[key])
-                        for key in self._dirty], t)
+            self._send_dirty(t)
         if self._dirty:
             self._dirty.clear()
+
+    def _send_dirty(self, t: float, sent: dict | None = None) -> None:
+        """Command the axes an activity changed (those not in `sent`): an f axis its force,
+        the others their setpoint."""
+        axes, entry = self.axes, self._entry
+        keys = [key for key in self._dirty if sent is None or key not in sent]
+        for key in keys:
+            if axes[key].mode == "f":
+                self.be.command(key[0], key[1], AxisCommand("f", force=axes[key].force))
+        self._send([entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], axes[key])
+                    for key in keys if axes[key].mode != "f"], t)
 
     def _hand_offsets(self, t: float) -> None:
         for i, a in enumerate(AXES):

@@ -1,0 +1,125 @@
+"""Run-time activities by kind: a kind nothing runs is refused when compiling (K009) and
+fails a hand-built program's run, never runs as something else; a registered activity
+acts through the interpreter's `AxisDriver`; the one ramp arithmetic."""
+from __future__ import annotations
+
+import pytest
+
+from primdsl import api
+from primdsl import units as U
+from primdsl.backend import AxisCommand, ramp
+from primdsl.lower import program as P
+from primdsl.lower.lowerings import LOWERINGS, Lowering, quantity, register_lowering, scaled
+from primdsl.runtime import ScriptedBackend, run_program
+from primdsl.runtime.activities import ACTIVITIES, ActivityType, check_activities, register_activity
+
+TASK = '''task t
+finger f1
+face 1 "top" normal (0, 0, 1)
+
+primitive Buzz "press, with an activity of kind {kind}" {{
+    force = true
+    dof = 1
+    motion = line
+    arm = true
+    env = false
+    actors = 1
+    lowers = buzz_{kind}
+}}
+
+state A {{
+    Buzz1(f1)
+}}
+'''
+
+
+def _lowering(kind: str) -> Lowering:
+    def lower(ctx):
+        for i, f in ctx.fingers:
+            axis, sign = ctx.normal(i)
+            ctx.claim(f, axis, P.AxisProgram(mode="f", force=scaled(ctx.param("force"), sign), source=ctx.text, span=ctx.span))
+            ctx.hold_rest(f, {axis})
+            ctx.activities.append(P.Activity(kind=kind, action=ctx.label, finger=f, axis=axis, params={"after": 0.02}))
+        ctx.done.append(P.PCompare(op=">=", left=P.Measure(func="elapsed"), right=P.Const(value=0.05)))
+
+    return Lowering(f"buzz_{kind}", "a press with an activity", (quantity("force", U.FORCE, 1.0, "force"),), {"done": "bool"}, lower)
+
+
+class _Soften:
+    """After `after` s, halve the axis' force and say so in a result."""
+
+    def __init__(self, driver, act):
+        self.driver, self.act, self.t0, self.done = driver, act, driver.t, False
+        driver.set_result(act.action, "softened", 0.0)
+
+    def tick(self):
+        d, a = self.driver, self.act
+        if not self.done and d.t - self.t0 >= a.params["after"] - 1e-9:
+            self.done = True
+            d.set_force(a.finger, a.axis, d.commanded_force(a.finger, a.axis) / 2)
+            d.set_result(a.action, "softened", 1.0)
+
+    def finish(self):
+        pass
+
+
+@pytest.fixture
+def kinds():
+    made = []
+
+    def make(kind: str, activity=None):
+        register_lowering(_lowering(kind))
+        made.append(kind)
+        if activity is not None:
+            register_activity(ActivityType(kind, "for a test", activity))
+        return kind
+
+    yield make
+    for kind in made:
+        LOWERINGS.remove(f"buzz_{kind}")
+        ACTIVITIES.remove(kind)
+
+
+def test_a_kind_nothing_runs_is_an_error_when_compiling(kinds):
+    doc = api.loads(TASK.format(kind=kinds("wobble_test")))
+    assert doc.ok, doc.render()
+    program, diags = api.compile(doc)
+    assert program is None
+    k009 = [d for d in diags if d.code == "K009"]
+    assert len(k009) == 1 and k009[0].is_error and "'wobble_test'" in k009[0].message
+    assert k009[0].span is not None and k009[0].span.line == 15  # the state it is in
+
+
+def test_a_hand_built_program_with_such_a_kind_fails_its_run_and_inserts_nothing(kinds):
+    kind = kinds("wobble_test2", _Soften)
+    program, diags = api.compile(api.loads(TASK.format(kind=kind)))
+    assert program is not None, api.render(diags)
+    ACTIVITIES.remove(kind)  # as if the program came from a JSON file of another installation
+    assert [d.code for d in check_activities(program)] == ["K009"]
+    be = ScriptedBackend(program.fingers)
+    r = run_program(program, be)
+    assert not r.success and r.failure == "program_error" and "wobble_test2" in r.message
+    assert all(c.dither == 0.0 for c in be.commands.values())
+
+
+def test_a_registered_activity_acts_through_the_driver(kinds):
+    kind = kinds("soften_test", _Soften)
+    program, diags = api.compile(api.loads(TASK.format(kind=kind).replace("Buzz1(f1)\n", "Buzz1(f1)\n    set Buzz {\n        force = 2 N\n    }\n")))
+    assert program is not None, api.render(diags)
+    be = ScriptedBackend(program.fingers)
+    seen = []
+    r = run_program(program, be, on_tick=lambda it: seen.append(be.commands[("f1", "z")]))
+    assert r.success and r.results["Buzz1.softened"] == 1.0
+    assert seen[0] == AxisCommand("f", force=-2.0)
+    assert seen[-1] == AxisCommand("f", force=-1.0)  # still a force command, at half the force
+    assert 18 <= sum(c.force == -2.0 for c in seen) <= 22  # 20 ms at the full force
+
+
+def test_ramp_is_the_setpoint_of_a_command():
+    assert ramp(0.0, 0.001, 2, 0.0035) == pytest.approx(0.002)
+    assert ramp(0.0, 0.001, 5, 0.0035) == 0.0035  # held at the goal
+    assert ramp(0.0, -0.001, 5, -0.0035) == -0.0035  # from either side
+    assert ramp(0.0, -0.001, 5, None) == pytest.approx(-0.005)  # no goal: on and on
+    cmd = AxisCommand("p", position=0.01, velocity=-0.02, goal=0.0)
+    for k in range(0, 700, 7):
+        assert cmd.setpoint(k, 0.001) == ramp(0.01, -0.02 * 0.001, k, 0.0)
