@@ -7,7 +7,7 @@ whether it can be the fixed side of a one-way grasp, whether `env` can be its ac
 how many actors it takes, and which *lowering* turns it into finger-axis claims.
 
 The parameters a primitive takes belong to its lowering (`LOWERINGS`, the table of
-`primdsl.lower.lowerings`, re-exported here): a declared primitive `lowers = press`
+`primdsl.lowerings`, re-exported here): a declared primitive `lowers = press`
 takes exactly Press's parameters, with the lowering's defaults; a task overrides them
 with `set`.
 """
@@ -17,10 +17,10 @@ from dataclasses import field
 from .records import record
 from typing import Literal
 
-from .lower.lowerings import BOOL, DIRECTION, INT, LOWERINGS, NAME, VECTOR, Lowering, ParamSpec
+from .lowerings import BOOL, DIRECTION, INT, LOWERINGS, NAME, VECTOR, Lowering, ParamSpec, find_lowering
 from .source import Span
 
-__all__ = ["PrimitiveDef", "BUILTINS", "DECL_PROPS", "LOWERINGS", "Lowering", "ParamSpec", "Motion", "LoweringKind",
+__all__ = ["PrimitiveDef", "BUILTINS", "DECL_PROPS", "LOWERINGS", "Lowering", "ParamSpec", "find_lowering", "Motion", "LoweringKind",
            "BOOL", "DIRECTION", "INT", "NAME", "VECTOR"]
 
 Motion = Literal["none", "line", "plane", "space"]
@@ -46,7 +46,7 @@ class PrimitiveDef:
 
     @property
     def lowers(self) -> Lowering:
-        return LOWERINGS[self.lowering]
+        return LOWERINGS.get(self.lowering)
 
 
 BUILTINS: dict[str, PrimitiveDef] = {

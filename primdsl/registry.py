@@ -1,81 +1,73 @@
-"""A name -> object table that a user's package extends through Python entry points.
-
-`Registry(group)` is a read-only mapping of the built-in entries (added with `add`) and
-of what installed packages declare in the entry-point group `group`. The entry points
-are read lazily, once: only when a name is not among the entries already there, or when
-the whole table is listed. An entry point's object is registered under its own name if
-it is an entry (`Registry(group, kind=...)`); loading anything else (a module) is
-expected to register its entries itself. An entry point that fails to load is reported
-once as a warning and skipped.
-"""
+"""Named tables that other packages extend: `Registry(group)` holds entries registered in
+code (`register`) and, loaded on first lookup, those a package announces in the Python
+entry point group `group` of its metadata. primdsl's extension points are registries of
+this kind (see docs/architecture.md)."""
 from __future__ import annotations
 
-import warnings
-from typing import Callable, Generic, Iterator, Mapping, TypeVar
+from typing import Generic, Iterator, TypeVar
 
 T = TypeVar("T")
 
 
-class Registry(Mapping[str, T], Generic[T]):
-    def __init__(self, group: str, kind: type | None = None, name_of: Callable[[T], str] = lambda x: x.name) -> None:
-        self.group = group
-        self._kind = kind
-        self._name_of = name_of
-        self._table: dict[str, T] = {}
-        self._loaded = False
+class RegistryError(LookupError):
+    """An unknown name, or an entry point that cannot be loaded; the message says which."""
 
-    def add(self, entry: T, *, replace: bool = False) -> T:
-        """Register `entry` under its name; a name already taken is an error unless `replace`."""
-        name = self._name_of(entry)
-        if not replace and name in self._table and self._table[name] is not entry:
-            raise ValueError(f"{self.group}: '{name}' is registered already")
-        self._table[name] = entry
+
+class Registry(Generic[T]):
+    def __init__(self, group: str, what: str) -> None:
+        self.group = group  # entry point group, e.g. "primdsl.backends"
+        self.what = what  # what an entry is, for messages ("backend")
+        self._entries: dict[str, T] = {}
+        self._origin: dict[str, str] = {}
+        self._pending: dict[str, object] | None = None  # entry points not loaded yet
+
+    def register(self, name: str, entry: T, *, origin: str = "primdsl", replace: bool = False) -> T:
+        """Add `entry` under `name`; a second entry of one name is an error unless `replace`."""
+        if not replace and name in self._entries:
+            raise RegistryError(f"{self.what} {name!r} is registered already (by {self._origin[name]})")
+        self._entries[name] = entry
+        self._origin[name] = origin
         return entry
 
-    def remove(self, name: str) -> None:
-        """Unregister `name` (for tests and for a package that withdraws an entry)."""
-        self._table.pop(name, None)
+    def _discover(self) -> dict[str, object]:
+        if self._pending is None:
+            from importlib.metadata import entry_points
 
-    def load_entry_points(self) -> None:
-        """Load the entry points of the group (done once, on the first miss or listing)."""
-        if self._loaded:
-            return
-        self._loaded = True
-        from importlib.metadata import entry_points
+            self._pending = {ep.name: ep for ep in entry_points(group=self.group) if ep.name not in self._entries}
+        return self._pending
 
-        for ep in entry_points(group=self.group):
-            try:
-                obj = ep.load()
-            except Exception as exc:  # a broken plugin must not break primdsl
-                warnings.warn(f"{self.group}: entry point '{ep.name}' ({ep.value}) failed to load: "
-                              f"{type(exc).__name__}: {exc}", RuntimeWarning, stacklevel=2)
-                continue
-            if self._kind is not None and isinstance(obj, self._kind):
-                self.add(obj, replace=True)
-
-    def __getitem__(self, name: str) -> T:
+    def get(self, name: str) -> T:
+        """The entry of `name`, loading its entry point if a package announced it."""
+        if name in self._entries:
+            return self._entries[name]
+        ep = self._discover().pop(name, None)
+        if ep is None:
+            known = ", ".join(self.names()) or "none"
+            raise RegistryError(f"unknown {self.what} {name!r}; known: {known}")
         try:
-            return self._table[name]
-        except KeyError:
-            if self._loaded:
-                raise
-        self.load_entry_points()
-        return self._table[name]
+            entry = ep.load()  # type: ignore[attr-defined]
+        except Exception as exc:  # a broken plugin is a message, not a traceback
+            raise RegistryError(f"{self.what} {name!r} of {ep.value} cannot be loaded: "  # type: ignore[attr-defined]
+                                f"{type(exc).__name__}: {exc}") from None
+        dist = getattr(getattr(ep, "dist", None), "name", None)
+        return self.register(name, entry, origin=f"{dist or ep.value} (entry point)")  # type: ignore[attr-defined]
+
+    def names(self) -> list[str]:
+        """Every name: registered ones in order, then those announced and not loaded yet."""
+        return [*self._entries, *sorted(self._discover())]
+
+    def origin(self, name: str) -> str:
+        """Where an entry comes from: 'primdsl', a package's name, or a module path."""
+        if name not in self._entries:
+            self.get(name)
+        return self._origin[name]
 
     def __contains__(self, name: object) -> bool:
-        if name in self._table:
-            return True
-        if not self._loaded:
-            self.load_entry_points()
-        return name in self._table
+        return isinstance(name, str) and (name in self._entries or name in self._discover())
 
     def __iter__(self) -> Iterator[str]:
-        self.load_entry_points()
-        return iter(list(self._table))
+        return iter(self.names())
 
-    def __len__(self) -> int:
-        self.load_entry_points()
-        return len(self._table)
-
-    def __repr__(self) -> str:
-        return f"Registry({self.group!r}, {sorted(self._table)})"
+    def forget_discovered(self) -> None:
+        """Look at the installed packages' entry points again on the next lookup."""
+        self._pending = None

@@ -7,22 +7,40 @@ not care about: Press holds the tangential axes). Claims of one functional finge
 claims that differ are an error naming both primitive actions (M001).
 
 `lower_action` looks the primitive's lowering up in `LOWERINGS` and calls its function
-with a `Context` (the `LowerContext` of `primdsl.lower.lowerings`); the lowerings
-themselves are the modules of that package.
+with a `Context` (the `LowerContext` of `primdsl.lowerings`); the lowerings themselves
+are the modules of that package.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 from .. import ir
 from ..diagnostics import Note, Sink
-from ..passes.scope import ENV, Scope
+from ..lowerings import AXES, BOOL, DIRECTION, INT, LOWERINGS, NAME, VECTOR, GraspInfo, axis_of, direction_axis
+from ..names import ENV
+from ..passes.scope import Scope
 from ..primitives import PrimitiveDef
 from . import program as P
 from .exprs import Lowerer
-from .lowerings import (
-    AXES, BOOL, DIRECTION, INT, LOWERINGS, NAME, VECTOR, Claim, GraspInfo, Lowered, axis_of, direction_axis, hold_program,
-)
 
 __all__ = ["AXES", "Claim", "GraspInfo", "Lowered", "ParamValues", "Context", "axis_of", "direction_axis", "lower_action", "merge"]
+
+
+@dataclass
+class Claim:
+    prog: P.AxisProgram
+    strong: bool
+    action: str  # the primitive action, as written
+
+
+@dataclass
+class Lowered:
+    """What one primitive action lowers to."""
+
+    claims: dict[tuple[str, str], Claim] = field(default_factory=dict)
+    done: list[P.PCond] = field(default_factory=list)
+    activities: list[P.Activity] = field(default_factory=list)
+    grasp: GraspInfo | None = None
 
 
 class ParamValues:
@@ -106,9 +124,21 @@ def _face_of(a: ir.PrimitiveAction, i: int) -> str:
     return a.faces[i] if len(a.faces) > 1 else a.faces[0]
 
 
+def _scaled(e: P.PExpr, k: float) -> P.PExpr:
+    if isinstance(e, P.Const):
+        return P.Const(value=e.value * k)
+    if k == 1.0:
+        return e
+    if k == -1.0:
+        return P.Op(op="neg", args=(e,))
+    return P.Op(op="*", args=(P.Const(value=k), e))
+
+
 class Context:
     """One primitive action in one state, as its lowering function sees it (the interface
-    is `primdsl.lower.lowerings.LowerContext`)."""
+    is `primdsl.lowerings.LowerContext`)."""
+
+    program = P  # the program's nodes, for the lowering modules
 
     def __init__(self, a: ir.PrimitiveAction, pv: ParamValues, low: Lowerer, sink: Sink, last_face: dict[str, str],
                  out: Lowered) -> None:
@@ -132,6 +162,11 @@ class Context:
 
     def param(self, name: str):
         return self._pv.get(name)
+
+    @staticmethod
+    def scaled(e: P.PExpr, k: float) -> P.PExpr:
+        """`e * k`, folded where it can be."""
+        return _scaled(e, k)
 
     def const(self, name: str, default: float = 0.0) -> float:
         return self._pv.const(name, default)
@@ -167,7 +202,7 @@ class Context:
     def hold_rest(self, finger: str, used: set[str]) -> None:
         for ax in AXES:
             if ax not in used:
-                self.claim(finger, ax, hold_program(self.text, self.span), strong=False)
+                self.claim(finger, ax, P.AxisProgram(mode="p", source=self.text, span=self.span), strong=False)
 
     def error(self, code: str, message: str, span=None, help: str | None = None) -> None:
         self._sink.error(code, message, span or self.span, **({"help": help} if help else {}))
@@ -181,7 +216,7 @@ def lower_action(a: ir.PrimitiveAction, state: ir.State | None, scope: Scope, lo
     """The claims, completion and activities of one primitive action in one state."""
     prim = scope.primitives[a.primitive]
     out = Lowered()
-    lowering = LOWERINGS[prim.lowering]
+    lowering = prim.lowers
     if lowering.lower is None:
         sink.error("M003", f"{a.primitive} has no lowering: it is declared for analysis only", a.span,
                    help="give it one with: lowers = press (or hold, pull, grasp, search, insert, roll, translate)")

@@ -28,9 +28,10 @@ from typing import Callable
 
 from ..backend import AXES, HAND, AxisCommand, Backend, BackendFault, ramp
 from ..lower import program as P
+from ..names import AXIS_INDEX
 from ..source import Span
-from .activities import ACTIVITIES
-from .activities.base import AXIS_INDEX
+from .activities import find_activity
+
 CONTACT_FORCE = 0.1  # N: contact(f) is true above this force magnitude
 DEFAULT_TIMEOUT = 10.0  # s, for a state with no trajectory and no timeout of its own
 
@@ -327,9 +328,9 @@ class Interpreter:
         self.deadline = self.t + (st.timeout if st.timeout is not None else (2 * longest + 2.0 if longest is not None else DEFAULT_TIMEOUT))
 
     def _start_activity(self, a: P.Activity):
-        kind = ACTIVITIES.get(a.kind)
-        if kind is None:  # the compiler reports it (K009); a program built by hand may still have one
-            raise _RunError(f"{a.action}: no run-time activity '{a.kind}' is registered", "program_error")
+        kind = find_activity(a.kind)
+        if isinstance(kind, str):  # the compiler reports it (K009); a program built by hand may still have one
+            raise _RunError(f"{a.action}: no run-time activity '{a.kind}': {kind}", "program_error")
         if self._driver is None:
             self._driver = _Driver(self)
         return kind.start(self._driver, a)

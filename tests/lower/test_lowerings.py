@@ -13,8 +13,8 @@ import primdsl
 from primdsl import api
 from primdsl import units as U
 from primdsl.lower import program as P
-from primdsl.lower.lowerings import LOWERINGS, Lowering, quantity, register_lowering, scaled
-from primdsl.registry import Registry
+from primdsl.lowerings import LOWERINGS, Lowering, quantity, register_lowering
+from primdsl.registry import RegistryError
 
 TASK = '''task t
 finger f1
@@ -43,7 +43,7 @@ def _poke(ctx):
     """A position step of `depth` into the face (made up for the tests)."""
     for i, f in ctx.fingers:
         axis, sign = ctx.normal(i)
-        ctx.claim(f, axis, P.AxisProgram(mode="p", target=scaled(ctx.param("depth"), sign), relative=True,
+        ctx.claim(f, axis, P.AxisProgram(mode="p", target=ctx.scaled(ctx.param("depth"), sign), relative=True,
                                          speed=P.Const(value=0.01), source=ctx.text, span=ctx.span))
         ctx.hold_rest(f, {axis})
     ctx.done.append(P.Arrived(fingers=tuple(f for _, f in ctx.fingers)))
@@ -54,13 +54,20 @@ POKE = Lowering("poke_test", "a position step into the face", (quantity("depth",
 
 
 @pytest.fixture
-def poke():
-    register_lowering(POKE)
-    yield POKE
-    LOWERINGS.remove(POKE.name)
+def table(monkeypatch):
+    """LOWERINGS as it is, put back after the test."""
+    monkeypatch.setattr(LOWERINGS, "_entries", dict(LOWERINGS._entries))
+    monkeypatch.setattr(LOWERINGS, "_origin", dict(LOWERINGS._origin))
+    monkeypatch.setattr(LOWERINGS, "_pending", None)  # as in a fresh process: entry points not read yet
+    return LOWERINGS
 
 
-def test_an_unregistered_lowering_is_an_error_of_the_check():
+@pytest.fixture
+def poke(table):
+    return register_lowering(POKE)
+
+
+def test_an_unregistered_lowering_is_an_error_of_the_check(table):
     doc = api.loads(TASK.format(lowering="poke_test", depth="2 mm"))
     assert "V003" in {d.code for d in doc.diagnostics}
 
@@ -89,19 +96,20 @@ def test_one_table_under_every_name():
     assert primitives.LOWERINGS is LOWERINGS
     assert list(LOWERINGS)[:9] == ["hold", "press", "pull", "grasp", "search", "insert", "roll", "translate", "none"]
     for name in ("press", "grasp", "search", "insert"):
-        low = LOWERINGS[name]
+        low = LOWERINGS.get(name)
         assert callable(low.lower) and low.params, name
         assert all(p.dim is not None for p in low.params if p.kind == "quantity"), name
-    assert LOWERINGS["none"].lower is None
+    assert LOWERINGS.get("none").lower is None
 
 
 def test_register_refuses_a_taken_name_and_a_non_lowering(poke):
-    with pytest.raises(ValueError, match="registered already"):
+    with pytest.raises(RegistryError, match="registered already"):
         register_lowering(Lowering("press", "another press"))
-    assert LOWERINGS["press"].doc != "another press"
+    assert LOWERINGS.get("press").doc != "another press"
     with pytest.raises(TypeError):
         register_lowering("press")  # type: ignore[arg-type]
-    register_lowering(POKE)  # the same object again is no conflict
+    register_lowering(POKE, replace=True)
+    assert LOWERINGS.origin("poke_test") == __name__  # where it comes from: the module of its function
 
 
 def _install(tmp_path, monkeypatch, module: str, source: str, entry: str, group: str = "primdsl.lowerings") -> None:
@@ -119,13 +127,13 @@ def _install(tmp_path, monkeypatch, module: str, source: str, entry: str, group:
 PLUGIN = '''
 from primdsl import units as U
 from primdsl.lower import program as P
-from primdsl.lower.lowerings import Lowering, quantity, scaled
+from primdsl.lowerings import Lowering, quantity
 
 
 def poke(ctx):
     for i, f in ctx.fingers:
         axis, sign = ctx.normal(i)
-        ctx.claim(f, axis, P.AxisProgram(mode="p", target=scaled(ctx.param("depth"), sign), relative=True,
+        ctx.claim(f, axis, P.AxisProgram(mode="p", target=ctx.scaled(ctx.param("depth"), sign), relative=True,
                                          speed=P.Const(value=0.01), source=ctx.text, span=ctx.span))
         ctx.hold_rest(f, {axis})
     ctx.done.append(P.Arrived(fingers=tuple(f for _, f in ctx.fingers)))
@@ -136,29 +144,26 @@ LOWERING = Lowering("poke_ep", "a position step into the face", (quantity("depth
 '''
 
 
-def test_an_entry_point_extends_the_table_lazily_and_once(tmp_path, monkeypatch):
+def test_an_entry_point_extends_the_table_lazily_and_once(tmp_path, monkeypatch, table):
     _install(tmp_path, monkeypatch, "primdsl_poke_plugin", PLUGIN, "poke_ep = primdsl_poke_plugin:LOWERING")
-    monkeypatch.setattr(LOWERINGS, "_loaded", False)  # as in a fresh process
     reads = []
     real = importlib.metadata.entry_points
     monkeypatch.setattr(importlib.metadata, "entry_points", lambda **kw: reads.append(kw) or real(**kw))
-    try:
-        LOWERINGS["press"]  # a built-in name: no entry point is read
-        assert not reads and "primdsl_poke_plugin" not in sys.modules
-        doc = api.loads(TASK.format(lowering="poke_ep", depth="3 mm"))
-        assert doc.ok, doc.render()
-        program, diags = api.compile(doc)
-        assert program is not None, api.render(diags)
-        assert program.names["A"].fingers["f1"]["z"].target == P.Const(value=-0.003)
-        assert "nothing" not in LOWERINGS and "nothing" not in LOWERINGS  # misses read no entry point again
-        assert reads == [{"group": "primdsl.lowerings"}]
-    finally:
-        LOWERINGS.remove("poke_ep")
+    LOWERINGS.get("press")  # a built-in name: no entry point is read
+    assert not reads and "primdsl_poke_plugin" not in sys.modules
+    doc = api.loads(TASK.format(lowering="poke_ep", depth="3 mm"))
+    assert doc.ok, doc.render()
+    program, diags = api.compile(doc)
+    assert program is not None, api.render(diags)
+    assert program.names["A"].fingers["f1"]["z"].target == P.Const(value=-0.003)
+    assert "nothing" not in LOWERINGS and "nothing" not in LOWERINGS  # misses read no entry point again
+    assert reads == [{"group": "primdsl.lowerings"}]
+    assert LOWERINGS.origin("poke_ep") == "primdsl_poke_plugin (entry point)"
 
 
-def test_a_broken_entry_point_is_a_warning(tmp_path, monkeypatch):
+def test_a_broken_entry_point_is_a_diagnostic(tmp_path, monkeypatch, table):
     _install(tmp_path, monkeypatch, "primdsl_broken_plugin", "raise ImportError('no such thing')\n",
-             "broken = primdsl_broken_plugin:LOWERING")
-    reg = Registry("primdsl.lowerings", Lowering)
-    with pytest.warns(RuntimeWarning, match="broken.*failed to load"):
-        assert "broken" not in reg
+             "broken_ep = primdsl_broken_plugin:LOWERING")
+    doc = api.loads(TASK.format(lowering="broken_ep", depth="3 mm"))
+    v003 = [d for d in doc.diagnostics if d.code == "V003"]
+    assert len(v003) == 1 and "cannot be loaded: ImportError: no such thing" in v003[0].message, doc.render()

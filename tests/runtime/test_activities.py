@@ -9,7 +9,7 @@ from primdsl import api
 from primdsl import units as U
 from primdsl.backend import AxisCommand, ramp
 from primdsl.lower import program as P
-from primdsl.lower.lowerings import LOWERINGS, Lowering, quantity, register_lowering, scaled
+from primdsl.lowerings import LOWERINGS, Lowering, quantity, register_lowering
 from primdsl.runtime import ScriptedBackend, run_program
 from primdsl.runtime.activities import ACTIVITIES, ActivityType, check_activities, register_activity
 
@@ -37,7 +37,7 @@ def _lowering(kind: str) -> Lowering:
     def lower(ctx):
         for i, f in ctx.fingers:
             axis, sign = ctx.normal(i)
-            ctx.claim(f, axis, P.AxisProgram(mode="f", force=scaled(ctx.param("force"), sign), source=ctx.text, span=ctx.span))
+            ctx.claim(f, axis, P.AxisProgram(mode="f", force=ctx.scaled(ctx.param("force"), sign), source=ctx.text, span=ctx.span))
             ctx.hold_rest(f, {axis})
             ctx.activities.append(P.Activity(kind=kind, action=ctx.label, finger=f, axis=axis, params={"after": 0.02}))
         ctx.done.append(P.PCompare(op=">=", left=P.Measure(func="elapsed"), right=P.Const(value=0.05)))
@@ -64,37 +64,36 @@ class _Soften:
 
 
 @pytest.fixture
-def kinds():
-    made = []
+def kinds(monkeypatch):
+    """Register a lowering emitting activities of a kind (and an activity for it); the
+    tables are put back after the test."""
+    for reg in (LOWERINGS, ACTIVITIES):
+        monkeypatch.setattr(reg, "_entries", dict(reg._entries))
+        monkeypatch.setattr(reg, "_origin", dict(reg._origin))
 
     def make(kind: str, activity=None):
         register_lowering(_lowering(kind))
-        made.append(kind)
         if activity is not None:
             register_activity(ActivityType(kind, "for a test", activity))
         return kind
 
-    yield make
-    for kind in made:
-        LOWERINGS.remove(f"buzz_{kind}")
-        ACTIVITIES.remove(kind)
+    return make
 
 
 def test_a_kind_nothing_runs_is_an_error_when_compiling(kinds):
     doc = api.loads(TASK.format(kind=kinds("wobble_test")))
-    assert doc.ok, doc.render()
-    program, diags = api.compile(doc)
-    assert program is None
-    k009 = [d for d in diags if d.code == "K009"]
-    assert len(k009) == 1 and k009[0].is_error and "'wobble_test'" in k009[0].message
+    k009 = [d for d in doc.diagnostics if d.code == "K009"]
+    assert len(k009) == 1 and k009[0].is_error and "unknown activity 'wobble_test'" in k009[0].message, doc.render()
     assert k009[0].span is not None and k009[0].span.line == 15  # the state it is in
+    program, diags = api.compile(doc)
+    assert program is None and "K009" in {d.code for d in diags}
 
 
 def test_a_hand_built_program_with_such_a_kind_fails_its_run_and_inserts_nothing(kinds):
     kind = kinds("wobble_test2", _Soften)
     program, diags = api.compile(api.loads(TASK.format(kind=kind)))
     assert program is not None, api.render(diags)
-    ACTIVITIES.remove(kind)  # as if the program came from a JSON file of another installation
+    del ACTIVITIES._entries[kind]  # as if the program came from a JSON file of another installation
     assert [d.code for d in check_activities(program)] == ["K009"]
     be = ScriptedBackend(program.fingers)
     r = run_program(program, be)

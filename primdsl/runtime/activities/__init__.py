@@ -8,12 +8,12 @@ period and `finish()`es when the state is left. A kind with no activity is an er
 when the program is compiled (K009, `check_activities`).
 
 A package adds one with `register_activity(ActivityType(...))`, or by naming an
-`ActivityType` (or a module that registers one) in the entry-point group
-``primdsl.activities``, read the first time a kind is not found.
+`ActivityType` in the entry-point group ``primdsl.activities`` (loaded when its kind is
+first looked up).
 """
 from __future__ import annotations
 
-from .base import ACTIVITIES, Activity, ActivityType, AxisDriver, check_activities, register_activity
+from .base import ACTIVITIES, Activity, ActivityType, AxisDriver, check_activities, find_activity, register_activity
 from . import search, insert  # noqa: E401,F401  the built-in activities  isort:skip
 
-__all__ = ["ACTIVITIES", "Activity", "ActivityType", "AxisDriver", "check_activities", "register_activity"]
+__all__ = ["ACTIVITIES", "Activity", "ActivityType", "AxisDriver", "check_activities", "find_activity", "register_activity"]

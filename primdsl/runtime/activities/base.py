@@ -5,14 +5,16 @@ from __future__ import annotations
 
 from typing import Callable, Protocol
 
-from ...backend import AXES
 from ...diagnostics import Diagnostic, error
 from ...lower import program as P
+from ...names import AXES, AXIS_INDEX
 from ...records import record
-from ...registry import Registry
+from ...registry import Registry, RegistryError
+
+__all__ = ["AXES", "AXIS_INDEX", "AxisDriver", "Activity", "ActivityType", "ACTIVITIES", "register_activity",
+           "find_activity", "check_activities"]
 
 Vec3 = tuple[float, float, float]
-AXIS_INDEX = {a: i for i, a in enumerate(AXES)}
 
 
 class AxisDriver(Protocol):
@@ -66,14 +68,26 @@ class ActivityType:
 
 #: every activity by kind: the built-in ones and those of the entry-point group
 #: `primdsl.activities`
-ACTIVITIES: Registry[ActivityType] = Registry("primdsl.activities", ActivityType, name_of=lambda a: a.kind)
+ACTIVITIES: Registry[ActivityType] = Registry("primdsl.activities", "activity")
 
 
 def register_activity(activity: ActivityType, *, replace: bool = False) -> ActivityType:
     """Add an activity kind to `ACTIVITIES` (a kind taken already is an error unless `replace`)."""
     if not isinstance(activity, ActivityType):
         raise TypeError(f"register_activity takes an ActivityType, not {type(activity).__name__}")
-    return ACTIVITIES.add(activity, replace=replace)
+    return ACTIVITIES.register(activity.kind, activity, origin=getattr(activity.start, "__module__", "primdsl"),
+                               replace=replace)
+
+
+def find_activity(kind: str) -> ActivityType | str:
+    """The activity of `kind`, or why there is none (unknown, or its entry point fails)."""
+    try:
+        found = ACTIVITIES.get(kind)
+    except RegistryError as exc:
+        return str(exc)
+    if not isinstance(found, ActivityType):
+        return f"activity {kind!r} ({ACTIVITIES.origin(kind)}) is a {type(found).__name__}, not an ActivityType"
+    return found
 
 
 def check_activities(program: P.Program) -> list[Diagnostic]:
@@ -81,9 +95,9 @@ def check_activities(program: P.Program) -> list[Diagnostic]:
     out = []
     for st in program.states:
         for a in st.activities:
-            if a.kind not in ACTIVITIES:
-                out.append(error("K009", f"'{st.name}': {a.action} needs the run-time activity '{a.kind}', and none is "
-                                 "registered", st.span,
+            found = find_activity(a.kind)
+            if isinstance(found, str):
+                out.append(error("K009", f"'{st.name}': {a.action} needs a run-time activity: {found}", st.span,
                                  help="register one with primdsl.runtime.activities.register_activity or the "
                                       "entry-point group primdsl.activities"))
     return out

@@ -4,12 +4,12 @@ opposite to the contact force once wedged. The `insert` activity runs it (A.9); 
 build adds the back-off-and-retry state. Done when the push arrives."""
 from __future__ import annotations
 
-from ... import units as U
-from .. import program as P
-from .base import AXIS_INDEX, DIRECTION, INT, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering, scaled
+from .. import units as U
+from .base import AXIS_INDEX, DIRECTION, INT, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering
 
 
 def lower(ctx: LowerContext) -> None:
+    P = ctx.program
     if not ctx.fingers:
         return
     text = ctx.text
@@ -32,7 +32,7 @@ def lower(ctx: LowerContext) -> None:
         ctx.error("M004", f"{text}: the insertion direction is the face's normal; a finger inserts along the face")
         return
     depth, speed = ctx.param("depth"), ctx.param("speed")
-    ctx.claim(f, dax, P.AxisProgram(mode="p", target=scaled(depth, dsign), relative=True, speed=speed, source=text, span=ctx.span))
+    ctx.claim(f, dax, P.AxisProgram(mode="p", target=ctx.scaled(depth, dsign), relative=True, speed=speed, source=text, span=ctx.span))
     ctx.claim(f, nax, P.AxisProgram(mode="i", stiffness=ctx.const("stiffness", 300.0), damping=ctx.const("damping", 5.0),
                                      force=P.Const(value=0.0), source=text, span=ctx.span))
     ctx.hold_rest(f, {dax, nax})

@@ -2,12 +2,12 @@
 face's outward normal). Done when every finger arrives."""
 from __future__ import annotations
 
-from ... import units as U
-from .. import program as P
-from .base import DIRECTION, LowerContext, Lowering, ParamSpec, direction_axis, quantity, register_lowering, scaled
+from .. import units as U
+from .base import DIRECTION, LowerContext, Lowering, ParamSpec, direction_axis, quantity, register_lowering
 
 
 def lower(ctx: LowerContext) -> None:
+    P = ctx.program
     dist, speed = ctx.param("distance"), ctx.param("speed")
     for i, f in ctx.fingers:
         d = ctx.param("direction")
@@ -18,7 +18,7 @@ def lower(ctx: LowerContext) -> None:
             dax, dsign = got[0], -got[1]  # outward
         else:
             dax, dsign = direction_axis(d)
-        ctx.claim(f, dax, P.AxisProgram(mode="p", target=scaled(dist, dsign), relative=True, speed=speed, source=ctx.text, span=ctx.span))
+        ctx.claim(f, dax, P.AxisProgram(mode="p", target=ctx.scaled(dist, dsign), relative=True, speed=speed, source=ctx.text, span=ctx.span))
         ctx.hold_rest(f, {dax})
     ctx.done.append(P.Arrived(fingers=tuple(f for _, f in ctx.fingers)))
 

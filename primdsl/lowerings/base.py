@@ -1,18 +1,21 @@
-"""The lowering interface: `Lowering`, its parameters, the context a lowering function
-gets, what it produces, and the one table `LOWERINGS` (see the package docstring)."""
+"""The lowering interface: `Lowering` and its `ParamSpec`s, the `LowerContext` a lowering
+function gets, and the one table `LOWERINGS` (see the package docstring)."""
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from typing import TYPE_CHECKING, Any, Callable, Protocol
 
-from ... import units as U
-from ...records import record
-from ...registry import Registry
-from .. import program as P
+from .. import units as U
+from ..names import AXES, AXIS_INDEX
+from ..records import record
+from ..registry import Registry, RegistryError
 
-AXES = ("x", "y", "z")
-AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+if TYPE_CHECKING:  # pragma: no cover
+    from ..lower import program as P
+
+__all__ = ["AXES", "AXIS_INDEX", "BOOL", "DIRECTION", "INT", "NAME", "VECTOR", "ParamSpec", "quantity", "GraspInfo",
+           "LowerContext", "Lowering", "LOWERINGS", "register_lowering", "find_lowering", "axis_of", "direction_axis"]
 
 # parameter kinds besides a physical dimension
 VECTOR = "vector"  # a 3-vector of a dimension, e.g. stiffness per axis
@@ -46,13 +49,6 @@ def quantity(name: str, dim: U.Dim, default: object, doc: str) -> ParamSpec:
 
 
 @dataclass
-class Claim:
-    prog: P.AxisProgram
-    strong: bool
-    action: str  # the primitive action, as written
-
-
-@dataclass
 class GraspInfo:
     """A grasp between fingers, for the acquisition states and the fixed-surface check."""
 
@@ -69,40 +65,33 @@ class GraspInfo:
     all_fingers: list[tuple[str, str, float]] = field(default_factory=list)
 
 
-@dataclass
-class Lowered:
-    """What one primitive action lowers to."""
-
-    claims: dict[tuple[str, str], Claim] = field(default_factory=dict)
-    done: list[P.PCond] = field(default_factory=list)
-    activities: list[P.Activity] = field(default_factory=list)
-    grasp: GraspInfo | None = None
-
-
 class LowerContext(Protocol):
     """What a lowering function gets: one primitive action in one state.
 
-    Reading: `text` (the action as written), `label` (``Search3``), `span`, `fingers`
-    (``[(index, finger)]`` of its actors, `env` left out), `with_env` (env is one of
-    them), `param(name)` (the
-    parameter lowered: a `P.PExpr` for a quantity, a tuple for a vector, a str, bool or
-    int; None if unset), `const(name, default)` (a quantity needed as a number: one known
-    only at run time is reported, M010), `unknown(name)`, `param_span(name)`, `face(i)`
-    (the face of actor i), `inward(face)` (its inward normal), `normal(i)` (``(axis,
-    sign)`` of actor i's inward normal, or None after reporting M002), `last_face(f)`.
-    Producing: `claim(f, axis, prog, strong=True)`, `hold_rest(f, used)` (weak holds on
-    the other axes), `touched(f, i)` (f now touches actor i's face), `done` and
-    `activities` (lists to append to), `grasp` (a `GraspInfo`), `error(code, message,
-    span=None, help=None)` and `warning(...)`.
+    `program` is the module of the program's nodes (`primdsl.lower.program`: AxisProgram,
+    Const, PCompare, Measure, Arrived, Activity, ...), handed over so that a lowering
+    module imports nothing of the lowering. Reading: `text` (the action as written),
+    `label` (``Search3``), `span`, `fingers` (``[(index, finger)]`` of its actors, `env`
+    left out), `with_env` (env is one of them), `param(name)` (the parameter lowered: a
+    program expression for a quantity, a tuple for a vector, a str, bool or int; None if
+    unset), `const(name, default)` (a quantity needed as a number: one known only at run
+    time is reported, M010), `unknown(name)`, `param_span(name)`, `face(i)` (the face of
+    actor i), `inward(face)` (its inward normal), `normal(i)` (``(axis, sign)`` of actor
+    i's inward normal, or None after reporting M002), `last_face(f)`, `scaled(e, k)`
+    (``e * k``, folded). Producing: `claim(f, axis, prog, strong=True)`, `hold_rest(f,
+    used)` (weak holds on the other axes), `touched(f, i)` (f now touches actor i's face),
+    `done` and `activities` (lists to append to), `grasp` (a `GraspInfo`),
+    `error(code, message, span=None, help=None)` and `warning(...)`.
     """
 
+    program: Any
     text: str
     label: str
     span: object
     with_env: bool
     fingers: list[tuple[int, str]]
-    done: list[P.PCond]
-    activities: list[P.Activity]
+    done: list
+    activities: list
     grasp: GraspInfo | None
 
     def param(self, name: str) -> object: ...
@@ -113,7 +102,8 @@ class LowerContext(Protocol):
     def inward(self, face: str) -> tuple[float, float, float]: ...
     def normal(self, i: int) -> tuple[str, float] | None: ...
     def last_face(self, finger: str) -> str | None: ...
-    def claim(self, finger: str, axis: str, prog: P.AxisProgram, strong: bool = True) -> None: ...
+    def scaled(self, e: Any, k: float) -> Any: ...
+    def claim(self, finger: str, axis: str, prog: Any, strong: bool = True) -> None: ...
     def hold_rest(self, finger: str, used: set[str]) -> None: ...
     def touched(self, finger: str, i: int) -> None: ...
     def error(self, code: str, message: str, span: object = None, help: str | None = None) -> None: ...
@@ -138,33 +128,26 @@ class Lowering:
 
 #: every lowering by name: the built-in ones and those of the entry-point group
 #: `primdsl.lowerings`
-LOWERINGS: Registry[Lowering] = Registry("primdsl.lowerings", Lowering)
+LOWERINGS: Registry[Lowering] = Registry("primdsl.lowerings", "lowering")
 
 
 def register_lowering(lowering: Lowering, *, replace: bool = False) -> Lowering:
     """Add a lowering to `LOWERINGS` (a name taken already is an error unless `replace`)."""
     if not isinstance(lowering, Lowering):
         raise TypeError(f"register_lowering takes a Lowering, not {type(lowering).__name__}")
-    return LOWERINGS.add(lowering, replace=replace)
+    return LOWERINGS.register(lowering.name, lowering, origin=lowering.lower.__module__ if lowering.lower else "primdsl",
+                              replace=replace)
 
 
-# ------------------------------------------------------------------ helpers for lowerings
-
-
-def hold_program(source: str, span) -> P.AxisProgram:
-    """An axis that holds its position."""
-    return P.AxisProgram(mode="p", source=source, span=span)
-
-
-def scaled(e: P.PExpr, k: float) -> P.PExpr:
-    """`e * k`, folded where it can be."""
-    if isinstance(e, P.Const):
-        return P.Const(value=e.value * k)
-    if k == 1.0:
-        return e
-    if k == -1.0:
-        return P.Op(op="neg", args=(e,))
-    return P.Op(op="*", args=(P.Const(value=k), e))
+def find_lowering(name: str) -> Lowering | str:
+    """The lowering of `name`, or why there is none (unknown, or its entry point fails)."""
+    try:
+        found = LOWERINGS.get(name)
+    except RegistryError as exc:
+        return str(exc)
+    if not isinstance(found, Lowering):
+        return f"lowering {name!r} ({LOWERINGS.origin(name)}) is a {type(found).__name__}, not a Lowering"
+    return found
 
 
 def axis_of(vec: tuple[float, float, float]) -> tuple[str, float] | None:

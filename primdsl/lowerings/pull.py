@@ -2,7 +2,7 @@
 Done after `settle`."""
 from __future__ import annotations
 
-from ... import units as U
+from .. import units as U
 from .base import LowerContext, Lowering, quantity, register_lowering
 from .press import SETTLE, push
 

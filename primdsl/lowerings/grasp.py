@@ -3,13 +3,13 @@ grasp line, the others push along their face's inward normal with `force`; with
 `acquire`, the build adds the two-threshold acquisition states (from `GraspInfo`)."""
 from __future__ import annotations
 
-from ... import units as U
-from .. import program as P
-from .base import NAME, BOOL, GraspInfo, LowerContext, Lowering, ParamSpec, quantity, register_lowering, scaled
+from .. import units as U
+from .base import NAME, BOOL, GraspInfo, LowerContext, Lowering, ParamSpec, quantity, register_lowering
 from .press import SETTLE
 
 
 def lower(ctx: LowerContext) -> None:
+    P = ctx.program
     text = ctx.text
     force = ctx.param("force")
     fingers = ctx.fingers
@@ -35,10 +35,10 @@ def lower(ctx: LowerContext) -> None:
         if f == fixed:
             ctx.claim(f, ax, P.AxisProgram(mode="p", source=text + " (fixed surface)", span=ctx.span))
         else:
-            ctx.claim(f, ax, P.AxisProgram(mode="f", force=scaled(force, sign), source=text, span=ctx.span))
+            ctx.claim(f, ax, P.AxisProgram(mode="f", force=ctx.scaled(force, sign), source=text, span=ctx.span))
             movers.append((f, ax, sign))
             ctx.done.append(P.PCompare(op=">=", left=P.Measure(func="force_on", args=(f,), normal=ctx.inward(ctx.face(i))),
-                                       right=scaled(force, 0.8), hold=ctx.const("settle", 0.2)))
+                                       right=ctx.scaled(force, 0.8), hold=ctx.const("settle", 0.2)))
         ctx.hold_rest(f, {ax})
     if len(axes_used) > 1:
         ctx.warning("W010", f"{text}: its faces' normals are not opposite; the grasp line is taken along {sorted(axes_used)[0]}")

@@ -4,15 +4,15 @@ finds the gap (results `gap`, `found`, `gaps`). Done when the stroke arrives or 
 face has ended."""
 from __future__ import annotations
 
-from ... import units as U
-from .. import program as P
-from .base import AXES, AXIS_INDEX, DIRECTION, VECTOR, LowerContext, Lowering, ParamSpec, direction_axis, quantity, register_lowering, scaled
+from .. import units as U
+from .base import AXES, AXIS_INDEX, DIRECTION, VECTOR, LowerContext, Lowering, ParamSpec, direction_axis, quantity, register_lowering
 
 #: the parameters the activity reads (`primdsl.runtime.activities.search`)
 ACTIVITY_PARAMS = ("smooth", "prominence", "merge", "end_force", "end_distance", "min_rise", "climb")
 
 
 def lower(ctx: LowerContext) -> None:
+    P = ctx.program
     if not ctx.fingers:
         return
     text = ctx.text
@@ -43,8 +43,8 @@ def lower(ctx: LowerContext) -> None:
         prog = P.AxisProgram(
             mode="i",
             stiffness=k[j], damping=damp[j], mass=mass[j],
-            force=scaled(force, sign) if axis == ax else P.Const(value=0.0),
-            target=scaled(stroke, ssign) if axis == sax else None,
+            force=ctx.scaled(force, sign) if axis == ax else P.Const(value=0.0),
+            target=ctx.scaled(stroke, ssign) if axis == sax else None,
             relative=axis == sax,
             speed=speed if axis == sax else None,
             source=text, span=ctx.span,

@@ -3,12 +3,12 @@ face) by radius*angle, so opposing fingers move opposite ways and the object tur
 about `axis`. Done when every finger arrives."""
 from __future__ import annotations
 
-from ... import units as U
-from .. import program as P
-from .base import AXIS_INDEX, DIRECTION, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering, scaled
+from .. import units as U
+from .base import AXIS_INDEX, DIRECTION, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering
 
 
 def lower(ctx: LowerContext) -> None:
+    P = ctx.program
     text = ctx.text
     radius, angle, speed = ctx.param("radius"), ctx.param("angle"), ctx.param("speed")
     if radius is None:
@@ -28,7 +28,7 @@ def lower(ctx: LowerContext) -> None:
             ctx.error("M002", f"{text}: the roll moves finger {f} off the task axes")
             continue
         tax, tsign = got
-        ctx.claim(f, tax, P.AxisProgram(mode="p", target=scaled(dist, tsign), relative=True, speed=speed,
+        ctx.claim(f, tax, P.AxisProgram(mode="p", target=ctx.scaled(dist, tsign), relative=True, speed=speed,
                                          delay=ctx.const("delay"), source=text, span=ctx.span))
         ctx.hold_rest(f, {tax})
         ctx.touched(f, i)
