@@ -6,9 +6,9 @@ not care about: Press holds the tangential axes). Claims of one functional finge
 (joined by ',') merge: weak yields to strong, equal strong claims agree, and two strong
 claims that differ are an error naming both primitive actions (M001).
 
-`lower_action` looks the primitive's lowering up in `LOWERINGS` and calls its function
-with a `Context` (the `LowerContext` of `primdsl.lowerings`); the lowerings themselves
-are the modules of that package.
+`lower_action` looks the primitive's lowering up (`primdsl.lowerings.LOWERINGS`) and
+calls its function with a `Context` (the `LowerContext` of `primdsl.lowerings`); the
+lowerings themselves are the modules of that package.
 """
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from .. import ir
 from ..diagnostics import Note, Sink
-from ..lowerings import AXES, BOOL, DIRECTION, INT, LOWERINGS, NAME, VECTOR, GraspInfo, axis_of, direction_axis
+from ..lowerings import AXES, BOOL, DIRECTION, INT, NAME, VECTOR, GraspInfo, axis_of, direction_axis
 from ..names import ENV
 from ..passes.scope import Scope
 from ..primitives import PrimitiveDef
