@@ -5,6 +5,7 @@
 
 Writes into OUT_DIR, one file each: every task's program (`tasks/*.prim`) as JSON, as the
 listing and as p/f tables, unmapped and on every shipped hand profile it is feasible on;
+what `primdsl compile --format json` prints of it (program, IR, table);
 its dry run with every story; and, for the two seed tasks on their hands
 (towel_picking on fig6_minimal, childproof_cap on utah_mit), seeds 0..N-1 without and
 with the default fault profile: each trial's outcome, measures and sensed values (wall
@@ -16,6 +17,8 @@ import argparse
 import hashlib
 import io
 import json
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -27,6 +30,10 @@ import primdsl  # noqa: E402
 SIM = {"towel_picking": "fig6_minimal", "childproof_cap": "utah_mit"}
 
 
+def _write(path: Path, text: str) -> None:
+    path.write_text(text.replace(str(ROOT) + "/", ""))  # spans name files relative to the tree
+
+
 def programs(out: Path) -> None:
     hands = sorted(p.stem for p in (ROOT / "hand_profiles").glob("*.toml"))
     for task in sorted((ROOT / "tasks").glob("*.prim")):
@@ -35,19 +42,29 @@ def programs(out: Path) -> None:
             prog, diags = primdsl.compile(doc, hand=None if hand is None else ROOT / "hand_profiles" / f"{hand}.toml")
             tag = f"{task.stem}.{hand or 'nohand'}"
             if prog is None:
-                (out / f"{tag}.diags").write_text("\n".join(sorted(d.code for d in diags)) + "\n")
+                _write(out / f"{tag}.diags", "\n".join(sorted(d.code for d in diags)) + "\n")
                 continue
-            (out / f"{tag}.json").write_text(primdsl.program_json(prog))
-            (out / f"{tag}.txt").write_text(primdsl.program_text(prog))
-            (out / f"{tag}.tables").write_text(primdsl.program_tables(prog))
+            _write(out / f"{tag}.json", primdsl.program_json(prog))
+            _write(out / f"{tag}.txt", primdsl.program_text(prog))
+            _write(out / f"{tag}.tables", primdsl.program_tables(prog))
         stories = sorted((ROOT / "tasks" / "stories" / task.stem).glob("*.toml"))
         for story in [None, *stories]:
             dry, _ = primdsl.dry_run(doc, story)
             if dry is not None:
                 d = dry.to_dict()
                 d.pop("wall", None)  # wall time
-                (out / f"{task.stem}.dry.{story.stem if story else 'default'}.json").write_text(
-                    json.dumps(d, indent=1, sort_keys=True, default=str))
+                _write(out / f"{task.stem}.dry.{story.stem if story else 'default'}.json",
+                       json.dumps(d, indent=1, sort_keys=True, default=str))
+
+
+def cli(out: Path) -> None:
+    """`primdsl compile tasks/X.prim --format json --emit E`, as printed, from the tree's root."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for task in sorted((ROOT / "tasks").glob("*.prim")):
+        for emit in ("program", "ir", "table"):
+            run = subprocess.run([sys.executable, "-m", "primdsl", "compile", f"tasks/{task.name}", "--format", "json",
+                                  "--emit", emit], cwd=ROOT, env=env, capture_output=True, text=True)
+            _write(out / f"cli.{task.stem}.{emit}.json", run.stdout + run.stderr + f"exit {run.returncode}\n")
 
 
 def trials(out: Path, seeds: int) -> None:
@@ -68,7 +85,7 @@ def trials(out: Path, seeds: int) -> None:
                              "values": r.values, "entered": r.entered,
                              "trace_sha256": hashlib.sha256(buf.getvalue().encode()).hexdigest()})
                 print(task, profile, seed, r.success, r.failure, flush=True)
-            (out / f"trials.{task}.{hand}.{profile}.json").write_text(json.dumps(rows, indent=1, sort_keys=True))
+            _write(out / f"trials.{task}.{hand}.{profile}.json", json.dumps(rows, indent=1, sort_keys=True))
 
 
 def main() -> None:
@@ -79,6 +96,7 @@ def main() -> None:
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     programs(a.out)
+    cli(a.out)
     if not a.no_sim:
         trials(a.out, a.seeds)
 

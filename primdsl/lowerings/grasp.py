@@ -43,6 +43,9 @@ def lower(ctx: LowerContext) -> None:
     if len(axes_used) > 1:
         ctx.warning("W010", f"{text}: its faces' normals are not opposite; the grasp line is taken along {sorted(axes_used)[0]}")
     acquire = bool(ctx.param("acquire")) and len(fingers) >= 2
+    if acquire and len(everyone) != 2:  # the acquisition closes two fingers; no entry may lead to one
+        ctx.warning("W011", f"{text}: the grasp acquisition closes two fingers; it is skipped")
+        acquire = False
     ctx.grasp = GraspInfo(
         action=text, fixed=fixed, movers=movers, axis=sorted(axes_used)[0] if axes_used else "y", force=force,
         acquire=acquire, speed=ctx.param("speed"), touch_force=ctx.param("touch_force"),

@@ -18,11 +18,12 @@ BACKENDS: Registry[BackendFactory] = Registry("primdsl.backends", "backend")
 def _scripted(program: Any, story: str | None = None, control_period: float = 0.001) -> Backend:
     """The scripted backend of `primdsl dryrun`: the program's default story (the first way
     forward of every state), or the story TOML file `story`."""
-    from .scripted import ScriptedBackend, default_story, load_story
+    from .scripted import ScriptedBackend, default_story
+    from .story_file import load_story
 
     base = default_story(program)
-    chosen = load_story(story, base) if story else base
-    return ScriptedBackend(program.fingers, chosen, control_period=float(control_period))
+    chosen = load_story(story, base, program) if story else base
+    return ScriptedBackend(program.fingers, chosen, control_period=float(control_period), ramps=True)
 
 
 BACKENDS.register("scripted", _scripted)

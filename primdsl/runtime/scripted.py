@@ -9,14 +9,13 @@ and search profiles (the concavo-convex force of a stroke, with gaps at given pl
 `default_story(program)` writes a story that takes every state's first way forward:
 it fires the first watch guard that leads on (not to a failure) where a state cannot
 finish by itself, and makes every force condition of a state's completion and exits
-true. Stories in TOML files override it (`load_story`).
+true. Stories in TOML files override it (`load_story`, in `primdsl.runtime.story_file`).
 """
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
-from pathlib import Path
+from functools import cached_property
 from typing import Sequence
 
 from ..backend import AXES, HAND, AxisCommand, FingerInfo
@@ -55,12 +54,23 @@ class SearchProfile:
     width: float = 0.0015
 
     def force(self, s: float) -> float:
-        if self.top is not None and (s - self.top) * (1 if self._up() else -1) > 0:
+        if self.top is not None and (s - self.top) * self._direction > 0:
             return 0.0
-        return self.high - sum(self.depth * math.exp(-((s - g) ** 2) / (2 * self.width**2)) for g in self.gaps)
+        two_w2 = 2 * self.width**2
+        reach = 40.0 * self.width  # farther off a gap its dip, exp(-800), is exactly 0.0: skipped
+        dips = 0
+        for g in self.gaps:
+            d = s - g
+            if -reach < d < reach:
+                dips += self.depth * math.exp(-(d**2) / two_w2)
+        return self.high - dips
 
     def _up(self) -> bool:
         return not self.gaps or self.top is None or self.top >= self.gaps[-1]
+
+    @cached_property
+    def _direction(self) -> int:  # 1 up the stroke, -1 down it (looked at every period)
+        return 1 if self._up() else -1
 
 
 @dataclass
@@ -80,36 +90,6 @@ class Story:
             readings=[r for r in self.readings if (r.state, r.finger) not in keys] + other.readings,
             searches=[s for s in self.searches if s.state not in states] + other.searches,
         )
-
-
-class StoryError(ValueError):
-    pass
-
-
-def load_story(path: str | Path, base: Story | None = None) -> Story:
-    """A story from TOML (errors as `file: message`), over `base` (e.g. the default story)."""
-    p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise StoryError(f"{p}: {exc}") from None
-    try:
-        readings = [
-            Reading(state=str(r["state"]), finger=str(r["finger"]), force=tuple(float(x) for x in r["force"]),  # type: ignore[arg-type]
-                    after=float(r.get("after", 0.0)), visits=tuple(int(v) for v in r.get("visits", ())))
-            for r in data.get("reading", [])
-        ]
-        searches = [
-            SearchProfile(state=str(s["state"]), finger=str(s["finger"]), axis=str(s.get("axis", "x")),
-                          stroke_axis=str(s.get("stroke_axis", "z")), sign=float(s.get("sign", 1.0)),
-                          gaps=tuple(float(g) / 1000 for g in s.get("gaps_mm", ())),
-                          top=float(s["top_mm"]) / 1000 if "top_mm" in s else None)
-            for s in data.get("search", [])
-        ]
-    except (KeyError, TypeError, ValueError) as exc:
-        raise StoryError(f"{p}: bad story entry: {exc}") from None
-    story = Story(name=str(data.get("name", p.stem)), description=str(data.get("description", "")), readings=readings, searches=searches)
-    return base.merged(story) if base is not None else story
 
 
 # ------------------------------------------------------------------ the default story
@@ -240,6 +220,7 @@ class ScriptedBackend:
         self.entered: list[str] = []
         self.commands: dict[tuple[str, str], AxisCommand] = {}
         self._stroke0: dict[str, float] = {}
+        self._here: dict[str, tuple[list, list, list]] = {}  # finger -> (readings, searches, settled) of this state's visit
 
     def fingers(self) -> list[FingerInfo]:
         return [*self._info] + ([FingerInfo(HAND, AXES, False)] if self._hand else [])
@@ -271,25 +252,50 @@ class ScriptedBackend:
         return (p[0], p[1], p[2])
 
     def force(self, finger: str) -> tuple[float, float, float]:
-        f = [0.0, 0.0, 0.0]
+        here = self._here.get(finger)
+        if here is None:  # nothing in the story for this finger in this state
+            return (0.0, 0.0, 0.0)
+        readings, searches, settled = here
         elapsed = self.t - self.state_t0
-        visit = self.visits.get(self.state, 0)
-        for r in self.story.readings:
-            if r.finger == finger and r.state == self.state and elapsed >= r.after - 1e-12 and (not r.visits or visit in r.visits):
-                f = [a + b for a, b in zip(f, r.force)]
-        for s in self.story.searches:
-            if s.finger == finger and s.state == self.state:
-                i = AXIS_INDEX[s.stroke_axis]
-                s0 = self._stroke0.setdefault(self.state, self.pos[finger][i])
-                f[AXIS_INDEX[s.axis]] = s.sign * s.force(self.pos[finger][i] - s0)
-        return (f[0], f[1], f[2])
+        if elapsed >= settled[0]:  # every reading has begun: their sum from now on
+            if settled[1] is None:
+                fx = fy = fz = 0.0
+                for after, (x, y, z) in readings:
+                    fx, fy, fz = fx + x, fy + y, fz + z
+                settled[1] = (fx, fy, fz)
+            fx, fy, fz = settled[1]
+        else:
+            fx = fy = fz = 0.0
+            for after, (x, y, z) in readings:
+                if elapsed >= after:
+                    fx, fy, fz = fx + x, fy + y, fz + z
+        if searches:
+            f = [fx, fy, fz]
+            p = self.pos[finger]
+            for i, n, s in searches:  # stroke axis, pushing axis, profile
+                s0 = self._stroke0.setdefault(self.state, p[i])
+                f[n] = s.sign * s.force(p[i] - s0)
+            return (f[0], f[1], f[2])
+        return (fx, fy, fz)
 
     def enter_state(self, name: str) -> None:
         self.state = name
         self.state_t0 = self.t
-        self.visits[name] = self.visits.get(name, 0) + 1
+        visit = self.visits[name] = self.visits.get(name, 0) + 1
         self.entered.append(name)
         self._stroke0.pop(name, None)
+        # what the story says for this visit, by finger: looked up once here, not each period
+        here: dict[str, tuple[list, list, list]] = {}
+        for r in self.story.readings:
+            if r.state == name and (not r.visits or visit in r.visits):
+                here.setdefault(r.finger, ([], [], [0.0, None]))[0].append((r.after - 1e-12, r.force))
+        for sp in self.story.searches:
+            if sp.state == name:
+                here.setdefault(sp.finger, ([], [], [0.0, None]))[1].append((AXIS_INDEX[sp.stroke_axis], AXIS_INDEX[sp.axis], sp))
+        for readings, _, settled in here.values():  # [when the last reading begins, their sum then]
+            settled[0] = max((after for after, _ in readings), default=0.0)
+        self._here = here
 
     def stop(self) -> None:
         pass
+
