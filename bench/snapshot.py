@@ -58,7 +58,7 @@ def programs(out: Path) -> None:
 
 
 def cli(out: Path) -> None:
-    """`primdsl compile tasks/X.prim --format json --emit E`, as printed, from the tree's root."""
+    """What `primdsl compile --format json --emit E` prints of each task, run from the tree's root."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     for task in sorted((ROOT / "tasks").glob("*.prim")):
         for emit in ("program", "ir", "table"):
