@@ -135,7 +135,8 @@ def register_lowering(lowering: Lowering, *, replace: bool = False) -> Lowering:
     """Add a lowering to `LOWERINGS` (a name taken already is an error unless `replace`)."""
     if not isinstance(lowering, Lowering):
         raise TypeError(f"register_lowering takes a Lowering, not {type(lowering).__name__}")
-    return LOWERINGS.register(lowering.name, lowering, origin=lowering.lower.__module__ if lowering.lower else "primdsl",
+    module = getattr(lowering.lower, "__module__", None) or "primdsl"
+    return LOWERINGS.register(lowering.name, lowering, origin="primdsl" if module.startswith("primdsl.") else module,
                               replace=replace)
 
 

@@ -100,6 +100,7 @@ def test_one_table_under_every_name():
         assert callable(low.lower) and low.params, name
         assert all(p.dim is not None for p in low.params if p.kind == "quantity"), name
     assert LOWERINGS.get("none").lower is None
+    assert LOWERINGS.origin("search") == "primdsl"
 
 
 def test_register_refuses_a_taken_name_and_a_non_lowering(poke):

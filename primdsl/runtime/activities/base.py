@@ -75,7 +75,8 @@ def register_activity(activity: ActivityType, *, replace: bool = False) -> Activ
     """Add an activity kind to `ACTIVITIES` (a kind taken already is an error unless `replace`)."""
     if not isinstance(activity, ActivityType):
         raise TypeError(f"register_activity takes an ActivityType, not {type(activity).__name__}")
-    return ACTIVITIES.register(activity.kind, activity, origin=getattr(activity.start, "__module__", "primdsl"),
+    module = getattr(activity.start, "__module__", None) or "primdsl"
+    return ACTIVITIES.register(activity.kind, activity, origin="primdsl" if module.startswith("primdsl.") else module,
                                replace=replace)
 
 
