@@ -330,7 +330,7 @@ class _Builder:
         travel_t = g.travel / max(g.speed.value if isinstance(g.speed, P.Const) else DEFAULT_SPEED, 1e-6)
         # the fixed side never moves: the one the task names, else one the hand holds rigid;
         # Michelman's two-sided closing where neither is
-        still = g.fixed if getattr(g, "written", False) else next((f for f in (fa, fb) if f in self.rigid), None)
+        still = g.fixed if g.written else next((f for f in (fa, fb) if f in self.rigid), None)
 
         def closing(which: list[tuple[str, str, float]]) -> dict[str, dict[str, P.AxisProgram]]:
             rows = {f: {ax: P.AxisProgram(mode="p", source=g.action + " (acquire)") for ax in AXES} for f in self.fingers}

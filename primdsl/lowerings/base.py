@@ -63,6 +63,7 @@ class GraspInfo:
     close_force: P.PExpr
     travel: float
     all_fingers: list[tuple[str, str, float]] = field(default_factory=list)
+    written: bool = False  # the task names the fixed finger (`fixed = f1`): the acquisition closes only the others
 
 
 class LowerContext(Protocol):

@@ -1,6 +1,7 @@
 """`grasp`: the principle of the fixed surface. The fixed actor holds position along the
 grasp line, the others push along their face's inward normal with `force`; with
-`acquire`, the build adds the two-threshold acquisition states (from `GraspInfo`)."""
+`acquire`, the build adds the two-threshold acquisition states (from `GraspInfo`), one-sided
+against a fixed finger the task names (`written`) or the hand holds rigid."""
 from __future__ import annotations
 
 from .. import units as U
@@ -16,7 +17,9 @@ def lower(ctx: LowerContext) -> None:
     if not fingers:
         return  # the environment holds it alone (Grasp2(env))
     fixed = None
+    written = False
     if not ctx.with_env:
+        written = ctx.param("fixed") is not None
         fixed = ctx.param("fixed") or fingers[0][1]
         if fixed not in [f for _, f in fingers]:
             ctx.error("M007", f"{text}: the fixed surface '{fixed}' is not one of its fingers")
@@ -50,6 +53,7 @@ def lower(ctx: LowerContext) -> None:
         action=text, fixed=fixed, movers=movers, axis=sorted(axes_used)[0] if axes_used else "y", force=force,
         acquire=acquire, speed=ctx.param("speed"), touch_force=ctx.param("touch_force"),
         close_force=ctx.param("close_force"), travel=ctx.const("travel", 0.03), all_fingers=everyone,
+        written=written and fixed is not None,
     )
 
 
