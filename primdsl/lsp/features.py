@@ -401,7 +401,7 @@ class Analysis:
                  f"| `env` may be its actor | {'yes' if p.env else 'no'} |",
                  f"| one fixed and one moving finger suffice | {'yes' if p.one_way else 'no'} |",
                  f"| actors | {actors} |",
-                 "", f"Lowering **{low.kind}**: {low.doc}"]
+                 "", f"Lowering **{low.name}**: {low.doc}"]
         if low.params:
             lines += ["", "| parameter | default | |", "|---|---|---|"]
             for spec in low.params:
