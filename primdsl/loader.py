@@ -8,6 +8,7 @@ of them are in `Document.diagnostics`. `Document.raise_for_errors()` raises a
 """
 from __future__ import annotations
 
+import re
 from dataclasses import field
 from .records import record
 from pathlib import Path
@@ -17,6 +18,34 @@ from .diagnostics import CheckError, Diagnostic, error, render_all, sort_key
 from .passes import Scope, check_task
 from .source import Source
 from .syntax import Comment, parse
+
+#: the largest task (or library) file read, in bytes: F003, found before parsing, and
+#: before reading more than this (a device such as /dev/zero never ends)
+MAX_FILE_BYTES = 2 * 1024 * 1024
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def _too_large(p: str) -> str:
+    return f"{p}: larger than {MAX_FILE_BYTES // (1024 * 1024)} MB, the most a task file may hold"
+
+
+def _read(path: str | Path) -> str:
+    """A file's text as `Path.read_text` gives it (UTF-8, newlines as \\n), read only up to
+    MAX_FILE_BYTES: raises _TooLarge beyond, and OSError or UnicodeDecodeError."""
+    with open(path, "rb") as fh:
+        data = fh.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:
+        raise _TooLarge()
+    return _newlines(data.decode("utf-8"))
+
+
+def _newlines(text: str) -> str:
+    """\\r\\n and \\r as \\n, as reading a file in text mode gives them."""
+    return text.replace("\r\n", "\n").replace("\r", "\n") if "\r" in text else text
 
 
 @record(frozen=False, kw_only=False)
@@ -81,9 +110,11 @@ def _resolve(imp: ir.Import, importer: str) -> tuple[str, str] | str:
     base = Path(importer).parent if not importer.startswith("<") else Path.cwd()
     path = base / (name if name.endswith(".prim") else name + ".prim")
     try:
-        return str(path), path.read_text(encoding="utf-8")
+        return str(path), _read(path)
     except FileNotFoundError:
         return f"cannot import '{name}': no library of that name and no file {path}"
+    except _TooLarge:
+        return f"cannot import {name!r}: {_too_large(str(path))}"
     except (OSError, UnicodeDecodeError, ValueError) as exc:  # ValueError: a NUL in the name
         return f"cannot import {name!r}: {exc}"
 
@@ -116,9 +147,26 @@ def _load_imports(task: ir.Task, path: str, doc: Document, chain: tuple[str, ...
 
 
 def load_text(text: str, path: str = "<string>", *, check: bool = True) -> Document:
-    """Parse, import and check a task given as text. Never raises for bad input."""
+    """Parse, import and check a task given as text. Never raises for bad input.
+
+    Line endings are read as a file's are (\\r\\n and \\r as \\n). Text longer than
+    MAX_FILE_BYTES characters is F003, and a lone surrogate (which no file can hold) F002,
+    before anything is parsed."""
+    if len(text) > MAX_FILE_BYTES:
+        return Document(path=path, task=None, diagnostics=[error("F003", _too_large(path), None)], parsed=False)
+    text = _newlines(text)
     src = Source(path, text)
     doc = Document(path=path, task=None, sources={path: src})
+    bad = [m.start() for m in _SURROGATE.finditer(text)]
+    if bad:  # shown with U+FFFD in its place: the diagnostic itself must print
+        src = Source(path, _SURROGATE.sub("\ufffd", text))
+        doc.sources[path] = src
+        for k in bad[:10]:
+            doc.diagnostics.append(error("F002", f"not Unicode text: a lone surrogate U+{ord(text[k]):04X}", src.span(k, k + 1),
+                                         help="a task file is UTF-8 text; a lone surrogate has no UTF-8 form"))
+        doc.parsed = False
+        doc.diagnostics.sort(key=sort_key)
+        return doc
     result = parse(src)
     doc.task = result.task
     doc.comments = result.comments
@@ -160,7 +208,9 @@ def load_file(path: str | Path, *, check: bool = True) -> Document:
     """Load a task file. An unreadable file becomes a diagnostic, not an exception."""
     p = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = _read(path)
+    except _TooLarge:
+        return Document(path=p, task=None, diagnostics=[error("F003", _too_large(p), None)], parsed=False)
     except FileNotFoundError:
         return Document(path=p, task=None, diagnostics=[error("F001", f"{p}: no such file", None)], parsed=False)
     except IsADirectoryError:

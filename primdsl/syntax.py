@@ -31,7 +31,9 @@ TOP_KEYWORDS = (
 ITEM_KEYWORDS = ("use", "set", "spec", "sense", "until", "when", "timeout", "step", "move", "touch", "hold", "at")
 # a line that ends in one of these continues on the next line
 _CONTINUE_AFTER = frozenset({"or", "and", "not", "/", ",", "->", "+", "-", "*", "=", "(", "["})  # token values
-_OR_NEXT = re.compile(r"(?:[ \t\r\n]|#[^\n]*)*or\b")
+# whitespace and comments up to the next token (possessive: one way to match, so linear)
+_SKIP_BLANK = re.compile(r"(?:[ \t\r\n]++|#[^\n]*+)*+")
+_OR_WORD = re.compile(r"or\b")
 MAX_RECOVERIES = 40
 #: parse-tree levels (an operator of an expression is one): deeper is P012, not a crash of
 #: the recursive walks of the builder and the passes
@@ -87,13 +89,20 @@ class _Continuation:
         depth = 0
         prev: Token | None = None
         text = self.text
+        # the blank run (whitespace, comments) scanned last: [.., scanned) and whether 'or'
+        # follows it; every newline inside one run has the same answer (linear in the file)
+        scanned, or_next = -1, False
         for tok in stream:
             if tok.type == "_NL":
                 if depth > 0:
                     continue
                 if prev is not None and prev.type != "STRING" and prev.value in _CONTINUE_AFTER:
                     continue
-                if _OR_NEXT.match(text, tok.end_pos or 0):
+                pos = tok.end_pos or 0
+                if pos > scanned:
+                    scanned = _SKIP_BLANK.match(text, pos).end()  # type: ignore[union-attr]
+                    or_next = _OR_WORD.match(text, scanned) is not None
+                if or_next:
                     continue
                 yield tok
                 continue

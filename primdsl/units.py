@@ -68,7 +68,16 @@ class Unit:
 
 
 class UnitError(ValueError):
-    pass
+    """A unit that cannot be read; `code` is its diagnostic: U002 (unknown or malformed)
+    or U006 (an exponent, or the scale to SI, out of range)."""
+
+    def __init__(self, message: str, code: str = "U002") -> None:
+        super().__init__(message)
+        self.code = code
+
+
+#: the largest power a unit is written with (mm^3, s^-2 ...); more is U006
+MAX_EXPONENT = 12
 
 
 _TOKEN = re.compile(r"\s*(?:([A-Za-z]+|1)(?:\^(-?\d+))?|([*/()]))")
@@ -107,6 +116,8 @@ def parse_unit(text: str) -> Unit:
             raise UnitError(f"unknown unit '{tok}'" + _suggest(tok))
         scale, dim = _ATOMS[tok]
         advance()
+        if exp and (len(exp.lstrip("-")) > 3 or abs(int(exp)) > MAX_EXPONENT):
+            raise UnitError(f"the exponent in '{tok}^{exp}' is out of range: at most {MAX_EXPONENT} either way", "U006")
         n = int(exp) if exp else 1
         return scale**n, _mul(dim, n)
 
@@ -125,6 +136,8 @@ def parse_unit(text: str) -> Unit:
     scale, dim = expr()
     if cur[0][0] != "$":
         raise UnitError(f"cannot read unit '{text}'")
+    if not 1e-200 < scale < 1e200:  # products of powers: far beyond any unit of the language
+        raise UnitError(f"unit '{text}' is out of range: its scale to SI is {scale:g}", "U006")
     return Unit(text, scale, dim)
 
 

@@ -156,7 +156,7 @@ def check_motion(m, scope: Scope, typer: Typer, sink: Sink, steps: dict[str, ir.
                 try:
                     unit_dim = U.parse_unit(m.point.unit).dim
                 except U.UnitError as exc:
-                    sink.error("U002", str(exc), m.point.span)
+                    sink.error(exc.code, str(exc), m.point.span)
                 if unit_dim is not None and unit_dim != U.LENGTH:
                     sink.error("U001", f"a point is in lengths, not {U.describe(unit_dim)}", m.point.span)
             for c in m.point.coords:

@@ -119,7 +119,7 @@ class Typer:
         try:
             return Ty("q", U.parse_unit(e.unit).dim)
         except U.UnitError as exc:
-            self.sink.error("U002", str(exc), e.span)
+            self.sink.error(exc.code, str(exc), e.span)
             return UNKNOWN
 
     def _vector(self, e: ir.Vector) -> Ty:
@@ -128,7 +128,7 @@ class Typer:
             try:
                 unit_dim = U.parse_unit(e.unit).dim
             except U.UnitError as exc:
-                self.sink.error("U002", str(exc), e.span)
+                self.sink.error(exc.code, str(exc), e.span)
                 return UNKNOWN
         for item in e.items:
             t = self.expr(item)
@@ -181,7 +181,7 @@ class Typer:
             try:
                 U.parse_unit(unit)
             except U.UnitError as exc:
-                self.sink.error("U002", f"{exc} (in '{unit}')", e.right.span)
+                self.sink.error(exc.code, f"{exc} (in '{unit}')", e.right.span)
                 return UNKNOWN
         a, b = self.expr(e.left), self.expr(e.right)
         if "?" in (a.kind, b.kind):
