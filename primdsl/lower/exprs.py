@@ -13,6 +13,7 @@ from .. import ir
 from .. import units as U
 from ..diagnostics import Sink
 from ..passes.exprs import face_id
+from ..passes.order import components, expr_refs, is_cycle
 from ..passes.scope import Scope
 from . import program as P
 
@@ -36,7 +37,15 @@ class Folder:
         self.sink = sink
         self.values: dict[str, float | tuple[float, ...]] = {}
         self._busy: set[str] = set()
-        for name in scope.params:
+        params = scope.params
+
+        def deps(n: str) -> list[str]:
+            return [r for r in expr_refs(params[n].value) if r in params]
+
+        for comp in components(params, deps):  # what a parameter depends on first: no deep recursion
+            if not is_cycle(comp, deps):
+                self.param(comp[0])
+        for name in params:  # (a cycle: M008)
             self.param(name)
 
     def param(self, name: str) -> float | tuple[float, ...] | None:

@@ -12,7 +12,8 @@ from ..records import record
 
 from .. import ir
 from .. import units as U
-from ..diagnostics import Sink, did_you_mean
+from ..diagnostics import Note, Sink, did_you_mean
+from .order import components, expr_refs, is_cycle
 from .scope import ENV, HAND, Scope
 
 
@@ -53,31 +54,59 @@ class Typer:
     def __init__(self, scope: Scope, sink: Sink) -> None:
         self.scope = scope
         self.sink = sink
-        self._param_types: dict[str, Ty] = {}
-        self._sensed_types: dict[str, Ty] = {}
-        self._busy: set[str] = set()
+        self._value_types: dict[str, Ty] = {}  # parameters and sensed values typed so far
         self._labels = _action_labels(scope)
 
     # ------------------------------------------------------------------ names
     def value_type(self, name: str) -> Ty | None:
         """Type of a parameter or sensed value, None if there is no such name."""
-        if name in self.scope.params:
-            if name not in self._param_types:
-                if name in self._busy:
-                    return UNKNOWN
-                self._busy.add(name)
-                self._param_types[name] = self.expr(self.scope.params[name].value)
-                self._busy.discard(name)
-            return self._param_types[name]
-        if name in self.scope.sensed:
-            if name not in self._sensed_types:
-                if name in self._busy:
-                    return UNKNOWN
-                self._busy.add(name)
-                self._sensed_types[name] = self.expr(self.scope.sensed[name].value)
-                self._busy.discard(name)
-            return self._sensed_types[name]
-        return BUILTIN_VALUES.get(name)
+        if name in self._value_types:
+            return self._value_types[name]
+        if self._defining(name) is None:
+            return BUILTIN_VALUES.get(name)
+        self._resolve(name)
+        return self._value_types[name]
+
+    def _defining(self, name: str) -> ir.Expr | None:
+        """The expression that defines a parameter (or else a sensed value) of this name."""
+        p = self.scope.params.get(name)
+        if p is not None:
+            return p.value
+        s = self.scope.sensed.get(name)
+        return s.value if s is not None else None
+
+    def _resolve(self, name: str) -> None:
+        """Type `name` and every value it depends on, dependencies first (no recursion
+        along a chain of definitions, however long). A parameter on a cycle is M008 and
+        of unknown type; so is a sensed value on one (without a diagnostic)."""
+        def succ(n: str) -> list[str]:
+            e = self._defining(n)
+            return [r for r in expr_refs(e) if r not in self._value_types and self._defining(r) is not None] if e is not None else []
+
+        for comp in components([name], succ):
+            if is_cycle(comp, succ):
+                for n in comp:
+                    self._value_types[n] = UNKNOWN
+                self._report_cycle([n for n in comp if n in self.scope.params])
+                continue
+            n = comp[0]
+            self._value_types[n] = UNKNOWN  # while typing itself (never read: not a cycle)
+            self._value_types[n] = self.expr(self._defining(n))  # type: ignore[arg-type]
+
+    def _report_cycle(self, names: list[str]) -> None:
+        """One M008 for the parameters of one cycle, at the first of them in the file."""
+        if not names:
+            return
+        spans = {n: self.scope.params[n].span for n in names}
+        names.sort(key=lambda n: (spans[n].file, spans[n].line, spans[n].col) if spans[n] else ("", 0, 0))
+        first, rest = names[0], names[1:]
+        through = ""
+        if rest:
+            shown = ", ".join(f"'{n}'" for n in rest[:4])
+            through = f" through {shown}" + (f" and {len(rest) - 4} more" if len(rest) > 4 else "")
+        self.sink.error("M008", f"parameter '{first}' is defined in terms of itself{through}", spans[first],
+                        notes=[Note(f"'{n}' is defined here", spans[n]) for n in rest[:3] if spans[n]],
+                        help="give one parameter of the loop a value of its own")
 
     def _unknown(self, name: str, span, what: str = "name") -> Ty:
         cands = [*self.scope.params, *self.scope.sensed, *BUILTIN_VALUES, *self._labels]
