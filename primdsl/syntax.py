@@ -10,6 +10,7 @@ reported in one run, at least one per broken statement.
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import field
 from .records import record
@@ -923,7 +924,12 @@ class _Builder:
         return ir.Neg(operand=x, span=self._span(meta))
 
     def number(self, meta, c):
-        return ir.Number(value=float(c[0]), unit=str(c[1]).strip() if len(c) > 1 else None, span=self._span(meta))
+        value = float(c[0])
+        if not math.isfinite(value):
+            self._err("V011", f"{c[0]} is too large: the number is not finite", self._span(meta),
+                      help="a quantity is a finite number; write it in a larger unit")
+            value = 0.0
+        return ir.Number(value=value, unit=str(c[1]).strip() if len(c) > 1 else None, span=self._span(meta))
 
     def vector(self, meta, c):
         unit = None

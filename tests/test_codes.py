@@ -8,6 +8,9 @@ from conftest import ROOT
 from primdsl.codes import CODES
 
 EMIT = re.compile(r"""(?:error|warning|_err|Diagnostic)\(\s*["']([A-Z]\d{3})["']|\.(?:error|warning)\(\s*["']([A-Z]\d{3})["']""")
+# a code given to an exception that becomes a diagnostic: UnitError("...", "U006"); a code
+# passed on to a helper that reports it: expect_sign(..., "V012"); a table of them: ("V012", False)
+PASSED = re.compile(r"""(?:UnitError\(.*,\s*|expect_sign\(.*,\s*|:\s*\()["']([A-Z]\d{3})["']""")
 
 
 def used_codes() -> set[str]:
@@ -16,6 +19,7 @@ def used_codes() -> set[str]:
         text = path.read_text(encoding="utf-8")
         for m in EMIT.finditer(text):
             found.add(m.group(1) or m.group(2))
+        found.update(m.group(1) for m in PASSED.finditer(text))
     return found
 
 

@@ -42,15 +42,19 @@ class Folder:
         def deps(n: str) -> list[str]:
             return [r for r in expr_refs(params[n].value) if r in params]
 
+        self._cyclic: set[str] = set()
         for comp in components(params, deps):  # what a parameter depends on first: no deep recursion
-            if not is_cycle(comp, deps):
+            if is_cycle(comp, deps):  # (the check passes report it, M008, with the loop)
+                self._cyclic.update(comp)
+                self.sink.error("M008", f"parameter '{comp[0]}' is defined in terms of itself", params[comp[0]].span)
+            else:
                 self.param(comp[0])
-        for name in params:  # (a cycle: M008)
-            self.param(name)
 
     def param(self, name: str) -> float | tuple[float, ...] | None:
         if name in self.values:
             return self.values[name]
+        if name in self._cyclic:
+            return None
         if name in self._busy:
             self.sink.error("M008", f"parameter '{name}' is defined in terms of itself", self.scope.params[name].span)
             return None

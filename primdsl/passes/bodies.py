@@ -16,9 +16,18 @@ from .exprs import Typer
 from .scope import ENV, HAND, Scope
 
 
+#: settings of these dimensions must be positive (or not negative): code, zero allowed.
+#: A primitive's forces are magnitudes (the lowering gives them their direction).
+_SIGNS: dict[U.Dim, tuple[str, bool]] = {U.VELOCITY: ("V012", False), U.FORCE: ("V014", False), U.TIME: ("V013", True)}
+
+
 def _check_value(spec: ParamSpec, value: ir.Expr, typer: Typer, sink: Sink, where: str) -> None:
     if spec.kind == "quantity":
-        typer.expect(value, spec.dim, f"'{spec.name}'")  # type: ignore[arg-type]
+        sign = _SIGNS.get(spec.dim)  # type: ignore[arg-type]
+        if sign is None:
+            typer.expect(value, spec.dim, f"'{spec.name}'")  # type: ignore[arg-type]
+        else:
+            typer.expect_sign(value, spec.dim, f"'{spec.name}'", sign[0], zero_ok=sign[1])  # type: ignore[arg-type]
     elif spec.kind == VECTOR:
         t = typer.expr(value)
         if t.kind == "?":
@@ -137,7 +146,7 @@ def check_guard(g, scope: Scope, typer: Typer, sink: Sink, steps: dict[str, ir.S
     elif isinstance(g, ir.Then):
         target = g.target
     else:
-        typer.expect(g.duration, U.TIME, "a timeout")
+        typer.expect_sign(g.duration, U.TIME, "a timeout", "V013")
         target = g.target
         if target is None:
             return
@@ -168,13 +177,13 @@ def check_motion(m, scope: Scope, typer: Typer, sink: Sink, steps: dict[str, ir.
                         sink.error("U001", f"expected a length, got {t.describe()}", c.span)
                 else:
                     typer.expect(c, U.LENGTH, "a coordinate")
-        typer.expect(m.speed, U.VELOCITY, "a speed")
+        typer.expect_sign(m.speed, U.VELOCITY, "a speed", "V012")
     elif isinstance(m, ir.Touch):
         if m.face not in scope.faces:
             sink.error("N003", f"unknown task face '{m.face}'{did_you_mean(m.face, scope.faces)}", m.span)
         if m.who == HAND:
             sink.error("A005", "touch moves a finger onto a face; the hand has no fingertip", m.span)
-        typer.expect(m.speed, U.VELOCITY, "a speed")
+        typer.expect_sign(m.speed, U.VELOCITY, "a speed", "V012")
     for g in m.guards:
         check_guard(g, scope, typer, sink, steps)
 
@@ -211,6 +220,8 @@ def run(scope: Scope, sink: Sink, typer: Typer) -> None:
         t = typer.expr(p.value)
         if t.kind not in ("q", "v", "b", "dir", "?"):
             sink.error("U001", f"parameter '{p.name}' must be a quantity, not {t.describe()}", p.value.span)
+        elif t.kind in ("q", "v"):
+            typer.finite(p.name, p.value, p.span)
     for face in task.faces:
         n = face.normal
         vals = [x.value for x in n.items if isinstance(x, ir.Number)]

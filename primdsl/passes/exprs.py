@@ -8,6 +8,8 @@ has been reported (so one mistake is reported once). Unknown names get N005 with
 """
 from __future__ import annotations
 
+import math
+
 from ..records import record
 
 from .. import ir
@@ -56,6 +58,7 @@ class Typer:
         self.sink = sink
         self._value_types: dict[str, Ty] = {}  # parameters and sensed values typed so far
         self._labels = _action_labels(scope)
+        self._folder = None
 
     # ------------------------------------------------------------------ names
     def value_type(self, name: str) -> Ty | None:
@@ -337,27 +340,63 @@ class Typer:
                         self.sink.error("U003", f"this number has no unit; expected {other.describe()}", plain.span)
                     else:
                         self.sink.error("U001", f"cannot compare {a.describe()} with {b.describe()}", c.span)
-            self.expect(c.hold, U.TIME, "a hold time")
+            self.expect_sign(c.hold, U.TIME, "a hold time", "V013", zero_ok=True)
         elif isinstance(c, ir.Truthy):
             t = self.expr(c.expr)
             if t.kind not in ("b", "?"):
                 self.sink.error("U001", f"a condition is needed here, not {t.describe()}", c.span,
                                 help="compare it, e.g. ... > 0.5 N")
-            self.expect(c.hold, U.TIME, "a hold time")
+            self.expect_sign(c.hold, U.TIME, "a hold time", "V013", zero_ok=True)
 
-    def expect(self, e: ir.Expr | None, dim: U.Dim, what: str) -> None:
-        """Report when `e` (if given) is not a scalar of `dim`."""
+    def expect(self, e: ir.Expr | None, dim: U.Dim, what: str) -> bool:
+        """Report when `e` (if given) is not a scalar of `dim`; True when it is one."""
         if e is None:
-            return
+            return False
         t = self.expr(e)
         if t.kind == "?":
-            return
+            return False
         if t.kind != "q" or t.dim != dim:
             if t.kind == "q" and t.dim == U.NONE:
                 self.sink.error("U003", f"this number has no unit; {what} is {U.describe(dim)}", e.span,
                                 help=f"write e.g. {_example(e)} {U.unit_of(dim)}")
             else:
                 self.sink.error("U001", f"expected {U.describe(dim)} for {what}, got {t.describe()}", e.span)
+            return False
+        return True
+
+    # ------------------------------------------------------------------ values
+    def constant(self, e: ir.Expr) -> float | tuple[float, ...] | None:
+        """The value of `e` in SI when it is known before the run (numbers, parameters and
+        arithmetic on them), else None: the lowering's own folding."""
+        if self._folder is None:
+            from ..lower.exprs import Folder  # the lowering is imported by every check that passes
+
+            self._folder = Folder(self.scope, Sink())  # its M008 are the passes' already
+        return self._folder.fold(e)
+
+    def expect_sign(self, e: ir.Expr | None, dim: U.Dim, what: str, code: str, *, zero_ok: bool = False) -> None:
+        """`e`, a scalar of `dim`, must be positive (or, `zero_ok`, not negative) when its
+        value is known before the run: `code` if it is not, V011 if it is not finite."""
+        if e is None or not self.expect(e, dim, what):
+            return
+        v = self.constant(e)
+        if not isinstance(v, float):
+            return
+        if not math.isfinite(v):
+            self.sink.error("V011", f"{what} is not a finite number ({v})", e.span)
+        elif v < 0 or v == 0 and not zero_ok:
+            unit = U.unit_of(dim)
+            shown = f"{U.from_si(v, dim):g}" + (f" {unit}" if unit else "")
+            self.sink.error(code, f"{what} must be {'zero or more' if zero_ok else 'positive'}, not {shown}", e.span)
+
+    def finite(self, name: str, e: ir.Expr, span) -> None:
+        """V011 when parameter `name`'s value is known and not finite (1e200 N * 1e200, 1 N / 0)."""
+        v = self.constant(e)
+        items = v if isinstance(v, tuple) else (v,) if isinstance(v, float) else ()
+        bad = next((x for x in items if not math.isfinite(x)), None)
+        if bad is not None:
+            self.sink.error("V011", f"the value of parameter '{name}' is not a finite number ({bad})", span,
+                            help="a quantity is a finite number: look for a division by zero or a product too large")
 
 
 def _glued_unit(e: ir.BinOp) -> bool:
