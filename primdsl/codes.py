@@ -70,7 +70,7 @@ CODES: dict[str, str] = {
     "L003": "a library file that declares states",
     "F001": "a file that cannot be read",
     "F002": "a file that is not UTF-8 text",
-    "F003": "a file larger than a task file may be (2 MB)",
+    "F003": "a file larger than a task file may be (1 MB)",
     "M001": "two primitive actions claim one finger axis differently",
     "M002": "a face normal (or roll) not along a task axis, where a hybrid spec needs one",
     "M003": "a primitive with no lowering (declared for analysis only)",

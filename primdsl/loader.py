@@ -21,7 +21,7 @@ from .syntax import Comment, parse
 
 #: the largest task (or library) file read, in bytes: F003, found before parsing, and
 #: before reading more than this (a device such as /dev/zero never ends)
-MAX_FILE_BYTES = 2 * 1024 * 1024
+MAX_FILE_BYTES = 1024 * 1024
 _SURROGATE = re.compile("[\ud800-\udfff]")
 
 

@@ -36,6 +36,9 @@ _CONTINUE_AFTER = frozenset({"or", "and", "not", "/", ",", "->", "+", "-", "*", 
 _SKIP_BLANK = re.compile(r"(?:[ \t\r\n]++|#[^\n]*+)*+")
 _OR_WORD = re.compile(r"or\b")
 MAX_RECOVERIES = 40
+#: characters parsed again in all while recovering from syntax errors (40 times a 25 kB
+#: file): a large file broken in many places reports its first errors in bounded time
+RECOVERY_BUDGET = 1_000_000
 #: parse-tree levels (an operator of an expression is one): deeper is P012, not a crash of
 #: the recursive walks of the builder and the passes
 MAX_DEPTH = 120
@@ -406,6 +409,7 @@ def parse(source: Source) -> ParseResult:
         lines = text.split("\n")
         seen: set[tuple[int, int]] = set()
         per_statement: dict[int, int] = {}
+        budget = RECOVERY_BUDGET
         for _ in range(MAX_RECOVERIES):
             d = _syntax_diagnostic(source, exc)
             key = (d.span.line, d.span.col) if d.span else (0, 0)
@@ -422,6 +426,12 @@ def parse(source: Source) -> ParseResult:
                 # nothing left to blank there: give up on the rest of the file
                 _blank(lines, a, len(lines))
             _blank(lines, a, b)
+            budget -= len(text)
+            if budget < 0:  # a large file broken in many places: a few errors, in bounded time
+                last = diags[-1]
+                diags[-1] = Diagnostic(last.code, last.severity, last.message, last.span,
+                                       last.notes + (Note("the file is large: errors after this one are not reported"),), last.help)
+                break
             try:
                 tree = _lark_parse("\n".join(lines))
                 break
@@ -429,29 +439,12 @@ def parse(source: Source) -> ParseResult:
                 exc = exc2
     if tree is None:
         return ParseResult(source, None, diags, comments)
-    task = None
-    lines = None
-    for _ in range(MAX_RECOVERIES):
-        builder = _Builder(source)
-        try:
-            task = builder.transform(tree)
-            diags.extend(builder.diagnostics)
-            break
-        except _TooDeep as exc:
-            span = builder._span(exc.tree.meta)
-            diags.append(error("P012", f"this expression is nested more than {MAX_DEPTH} levels deep",
-                               span, help="split it: give parts of it names with 'param'"))
-            if span is None:
-                break
-            lines = lines or text.split("\n")  # drop the statement and read the rest again
-            depths = _line_depths("\n".join(lines))
-            a, _ = _region_to_blank(lines, depths, span.line)
-            top, end = _statement_of(lines, depths, a)
-            _blank(lines, top, max(end, span.line))
-            try:
-                tree = _lark_parse("\n".join(lines))
-            except UnexpectedInput:
-                break
+    builder = _Builder(source)
+    task = builder.transform(tree)
+    for deep in builder.too_deep:  # each such statement is left out; the rest is read as it is
+        diags.append(error("P012", f"this expression is nested more than {MAX_DEPTH} levels deep",
+                           builder._span(deep.meta), help="split it: give parts of it names with 'param'"))
+    diags.extend(builder.diagnostics)
     return ParseResult(source, task, diags, comments)
 
 
@@ -516,12 +509,23 @@ class _Builder:
         self.src = source
         self.file = source.path
         self.diagnostics: list[Diagnostic] = []
+        self.too_deep: list[Tree] = []  # subtrees past MAX_DEPTH, one per statement left out
 
     def transform(self, tree: Tree, depth: int = 0):
         if depth > MAX_DEPTH:
             raise _TooDeep(tree)
         depth += 1
-        children = [self.transform(c, depth) if isinstance(c, Tree) else c for c in tree.children]
+        if tree.data == "start":  # a statement nested too deeply is P012 and left out
+            children = []
+            for c in tree.children:
+                mark = len(self.diagnostics)
+                try:
+                    children.append(self.transform(c, depth) if isinstance(c, Tree) else c)
+                except _TooDeep as exc:
+                    del self.diagnostics[mark:]
+                    self.too_deep.append(exc.tree)
+        else:
+            children = [self.transform(c, depth) if isinstance(c, Tree) else c for c in tree.children]
         return getattr(self, tree.data)(tree.meta, children)
 
     # helpers

@@ -68,6 +68,12 @@ class _Builder:
             f.name: P.PFailure(name=f.name, description=f.description, span=f.span) for f in self.task.failures
         }
         self.used_failures: set[str] = set()
+        # transitions by the state they leave and the one they enter (looked up per state)
+        self.out_of: dict[str, list[ir.Transition]] = {}
+        self.into: dict[str, list[ir.Transition]] = {}
+        for t in self.task.transitions:
+            self.out_of.setdefault(t.source, []).append(t)
+            self.into.setdefault(t.target, []).append(t)
 
     # ------------------------------------------------------------------ helpers
     def fail(self, name: str) -> str:
@@ -280,7 +286,7 @@ class _Builder:
         seq: list[P.PState] = []
         # acquisition, built only if some entry needs it
         grasp = next((g for g in sl.grasps if g.acquire), None)
-        incoming = [t for t in self.task.transitions if t.target == s.name]
+        incoming = self.into.get(s.name, [])
         wants_acquire = grasp is not None and (
             any(self.needs_acquire(s.name, t) for t in incoming) or s.name == self.task.initial_state
         )
@@ -398,14 +404,13 @@ class _Builder:
 
     def exits(self, s: ir.State, body_steps: dict[str, str]) -> list[P.PGuard]:
         out = [self.guard("exit", g, body_steps) for g in s.guards if isinstance(g, ir.When)]
-        for t in self.task.transitions:
-            if t.source != s.name:
-                continue
+        leaving = self.out_of.get(s.name, [])
+        for t in leaving:
             first = self.transition_entry(t)
             out.append(P.PGuard(kind="exit", cond=self.low.cond(t.when) if t.when is not None else P.PTrue(), target=first,
                                 bound=t.bound, counter=f"{t.source}->{t.target}" if t.bound else None,
                                 on_exceed=self.fail("loop_bound_exceeded") if t.bound else None, span=t.span))
-        if not any(t.source == s.name for t in self.task.transitions) and s.name == self.scope.goal:
+        if not leaving and s.name == self.scope.goal:
             out.append(P.PGuard(kind="exit", cond=P.PTrue(), target="done"))
         return out
 

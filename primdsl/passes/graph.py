@@ -12,6 +12,7 @@ from ..records import record
 
 from .. import ir
 from ..diagnostics import Note, Sink
+from .order import components, is_cycle
 from .scope import Scope
 
 
@@ -51,68 +52,32 @@ def state_edges(scope: Scope) -> list[Edge]:
     return edges
 
 
-def _cycles(nodes: list[str], succ: dict[str, list[str]]) -> list[list[str]]:
-    """Strongly connected components that contain a cycle (Tarjan, iterative)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    on: set[str] = set()
-    stack: list[str] = []
-    out: list[list[str]] = []
-    counter = 0
-    for root in nodes:
-        if root in index:
-            continue
-        work = [(root, iter(succ.get(root, ())))]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on.add(root)
-        while work:
-            v, it = work[-1]
-            advanced = False
-            for w in it:
-                if w not in index:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on.add(w)
-                    work.append((w, iter(succ.get(w, ()))))
-                    advanced = True
-                    break
-                if w in on:
-                    low[v] = min(low[v], index[w])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[v])
-            if low[v] == index[v]:
-                comp = []
-                while True:
-                    w = stack.pop()
-                    on.discard(w)
-                    comp.append(w)
-                    if w == v:
-                        break
-                if len(comp) > 1 or v in succ.get(v, ()):
-                    out.append(sorted(comp, key=nodes.index))
-    return out
-
-
 def _report_unbounded(nodes: list[str], edges: list[Edge], sink: Sink, what: str) -> None:
+    """G003 for each cycle of unbounded edges (linear in nodes and edges)."""
+    order = {n: k for k, n in enumerate(nodes)}
     succ: dict[str, list[str]] = {}
     for e in edges:
-        if not e.bounded and e.target in nodes:
+        if not e.bounded and e.target in order:
             succ.setdefault(e.source, []).append(e.target)
-    for comp in _cycles(nodes, succ):
-        inside = [e for e in edges if not e.bounded and e.source in comp and e.target in comp]
-        first = inside[0]
+    comps = [c for c in components(nodes, lambda n: succ.get(n, ())) if is_cycle(c, lambda n: succ.get(n, ()))]
+    if not comps:
+        return
+    comp_of = {n: k for k, c in enumerate(comps) for n in c}
+    inside: dict[int, list[Edge]] = {}
+    for e in edges:
+        k = comp_of.get(e.source)
+        if not e.bounded and k is not None and comp_of.get(e.target) == k:
+            inside.setdefault(k, []).append(e)
+    for k, comp in enumerate(comps):
+        comp = sorted(comp, key=order.__getitem__)
+        here = inside[k]
+        first = here[0]
         loop = " -> ".join(comp + [comp[0]])
         sink.error(
             "G003",
             f"unbounded loop through {what} {loop}: no edge of it has 'at most N'",
             first.span,  # type: ignore[arg-type]
-            notes=[Note(f"{e.source} -> {e.target}", e.span) for e in inside[1:4]],  # type: ignore[arg-type]
+            notes=[Note(f"{e.source} -> {e.target}", e.span) for e in here[1:4]],  # type: ignore[arg-type]
             help="bound one edge of the loop, e.g. '... -> regrasp at most 5' or 'transition a -> b at most 5'",
         )
 
@@ -155,13 +120,19 @@ def run(scope: Scope, sink: Sink) -> None:
             if w not in seen:
                 seen.add(w)
                 todo.append(w)
+    out_edges: dict[str, list[Edge]] = {}
+    for e in edges:
+        out_edges.setdefault(e.source, []).append(e)
+    out_transitions: dict[str, list[ir.Transition]] = {}
+    for t in task.transitions:
+        out_transitions.setdefault(t.source, []).append(t)
     for s in task.states:
         if s.name not in seen:
             sink.warning("G001", f"state '{s.name}' is never reached from the initial state '{initial}'", s.span,
                          help=f"add a transition into it: transition ... -> {s.name}")
         # an edge to an unknown name is reported as N004; it still counts as a way out here
-        leaves = [e for e in edges if e.source == s.name and e.target != s.name and e.target not in scope.failures]
-        leaves += [t for t in task.transitions if t.source == s.name and t.target not in scope.states]
+        leaves = [e for e in out_edges.get(s.name, ()) if e.target != s.name and e.target not in scope.failures]
+        leaves += [t for t in out_transitions.get(s.name, ()) if t.target not in scope.states]
         if not leaves and s.name != scope.goal:
             goal = f"the goal state '{scope.goal}'" if scope.goal else "a goal (every state has a transition out, so none is)"
             sink.error("G002", f"state '{s.name}' leads to no other state and is not {goal}", s.span,
