@@ -8,6 +8,7 @@ of them are in `Document.diagnostics`. `Document.raise_for_errors()` raises a
 """
 from __future__ import annotations
 
+import gc
 import re
 from dataclasses import field
 from .records import record
@@ -152,6 +153,19 @@ def load_text(text: str, path: str = "<string>", *, check: bool = True) -> Docum
     Line endings are read as a file's are (\\r\\n and \\r as \\n). Text longer than
     MAX_FILE_BYTES characters is F003, and a lone surrogate (which no file can hold) F002,
     before anything is parsed."""
+    # Parsing and checking allocate some hundred objects a statement and free few of them;
+    # the cyclic collector would walk them all again and again (a third of the time of a
+    # 10,000-state file). It is off meanwhile: the file's size bounds what is allocated.
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _load_text(text, path, check=check)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _load_text(text: str, path: str, *, check: bool) -> Document:
     if len(text) > MAX_FILE_BYTES:
         return Document(path=path, task=None, diagnostics=[error("F003", _too_large(path), None)], parsed=False)
     text = _newlines(text)
