@@ -13,7 +13,16 @@ Every input goes through, in-process, what the CLI commands do:
   and text (every 4th input against two shipped hand profiles);
 * compile: for a document that checks clean, ``api.lower_document(doc)`` and the program's
   JSON and listing, and (every 4th input) ``lower_document(doc, hand=...)`` against two
-  hand profiles, as ``primdsl compile --hand`` does; its diagnostics need locations too.
+  hand profiles, as ``primdsl compile --hand`` does; its diagnostics need locations too;
+* profile (every 5th rng input): a generated hand profile (a shipped one mutated: values
+  of other types, keys dropped or doubled, arrays and ``coupled`` nested deep, UTF-16)
+  loaded as ``--hand`` loads it (``ProfileError`` is its refusal), and for a clean
+  document the report and ``compile --hand`` against it;
+* dryrun (every 3rd rng input that compiles): ``primdsl dryrun --story`` with a generated
+  story (readings and search profiles of the task's states and fingers, broken now and
+  then: wrong lengths and types, unknown names, nan and inf, negative times, arrays nested
+  deep, other encodings), cut at ``DRYRUN_MAX`` simulated seconds; ``StoryError`` is its
+  refusal, anything else a crash.
 
 A *finding* is an exception in any stage (``crash``), a diagnostic without a location
 (``no_location``), formatted text that does not read back (``fmt_roundtrip``), an input
@@ -34,6 +43,10 @@ hypothesis share from hypothesis's own seeded generation):
 * ``line``: line and block mutations (delete, duplicate, swap, move, splice a line of another
   file, drop or duplicate a ``{...}`` block);
 * ``char``: byte-level noise (deletions, insertions of arbitrary and control characters);
+* ``stress``: what an independent fuzzer found: comment banners (``# # #``, ``####``,
+  trailing spaces, CRLF), long parameter chains and cycles, huge numbers (``1e309``) and
+  unit exponents (``mm^-400``), speeds, timeouts and forces that are not positive,
+  expressions nested past the limit, a lone surrogate in a string;
 * hypothesis: ``tests/strategies.py``'s valid IR tasks (``tasks()``, printed by the formatter)
   and its ``mutations(source)`` of the task files, and the generators above driven by
   ``st.randoms()`` (so a failure shrinks).
@@ -62,10 +75,14 @@ for _p in (ROOT, ROOT / "tests", ROOT / "bench"):
 
 SLOW = 1.0  # s: an input slower than this is a finding
 HANG = 10.0  # s: cut off by an alarm
+DRYRUN_MAX = 20.0  # simulated s: a generated story's dry run is cut off here
+DRYRUN_SLOW = 5.0  # s: a dry run slower than this is a finding
+STORY_EVERY = 3  # every 3rd rng input that compiles is dry-run with a generated story
+PROFILE_EVERY = 5  # every 5th is checked against a generated hand profile
 FUZZ_PATH = "fuzz.prim"  # the path inputs are loaded under (imports resolve from the cwd)
 HANDS = [ROOT / "hand_profiles" / "utah_mit.toml", ROOT / "hand_profiles" / "fig6_minimal.toml"]
 
-from fuzz_inputs import CORPUS_FILES, GENERATORS, Corpus, gen_task, input_of  # noqa: E402,F401
+from fuzz_inputs import CORPUS_FILES, GENERATORS, Corpus, gen_profile, gen_story, gen_stress, gen_task, input_of  # noqa: E402,F401
 
 
 # ---------------------------------------------------------------------- the pipeline
@@ -107,10 +124,62 @@ def _profiles() -> list[Any]:
     return _PROFILES
 
 
-def exercise(text: str, *, hands: bool = False, alarm: bool = False, retime: bool = True) -> Outcome:
+def _scratch(name: str, data: bytes) -> Path:
+    """A file of this process's scratch directory (stories and profiles are read from files)."""
+    global _SCRATCH
+    if _SCRATCH is None:
+        import atexit
+        import shutil
+        import tempfile
+
+        _SCRATCH = Path(tempfile.mkdtemp(prefix="primdsl-fuzz-"))
+        atexit.register(shutil.rmtree, _SCRATCH, True)
+    path = _SCRATCH / name
+    path.write_bytes(data)
+    return path
+
+
+_SCRATCH: Path | None = None
+
+
+def _dry_run(program: Any, story: bytes) -> str:
+    """`primdsl dryrun --story` of a compiled program with a generated story, cut at
+    `DRYRUN_MAX` simulated seconds; a `StoryError` is the documented refusal."""
+    from primdsl.runtime import ScriptedBackend, StoryError, default_story, load_story, run_program
+
+    try:
+        chosen = load_story(_scratch("story.toml", story), default_story(program))
+    except StoryError:
+        return "refused"
+    backend = ScriptedBackend(program.fingers, chosen, control_period=0.002)
+    return run_program(program, backend, max_time=DRYRUN_MAX).to_dict().get("outcome", "ran")
+
+
+def _profile_stage(doc: Any, profile: bytes) -> None:
+    """A generated hand profile: loaded (`ProfileError` is the documented refusal), then,
+    for a document that checks clean, the report and `compile --hand` against it."""
+    from primdsl import api
+    from primdsl.analysis import report
+    from primdsl.hands import load_profile
+    from primdsl.hands.profile import ProfileError
+
+    path = _scratch("hand.toml", profile)
+    try:
+        prof = load_profile(path)
+    except ProfileError:
+        return
+    if doc.ok:
+        report(doc, [prof]).to_text()
+        api.lower_document(doc, hand=str(path))
+
+
+def exercise(text: str, *, hands: bool = False, alarm: bool = False, retime: bool = True,
+             story: bytes | None = None, profile: bytes | None = None) -> Outcome:
     """check, fmt, report and compile one input; every problem is a `Finding`. An input
     slower than `SLOW` is run once more and judged by the faster run (the machine is
-    shared: one slow run may be another process's doing)."""
+    shared: one slow run may be another process's doing). With `story`, a program that
+    compiled is also dry-run with it (its time is judged apart, against `DRYRUN_SLOW`);
+    with `profile`, a generated hand profile is loaded and the document checked against it."""
     from primdsl import api
     from primdsl.analysis import report
     from primdsl.formatter import Unprintable, canonical_order, format_task
@@ -128,6 +197,7 @@ def exercise(text: str, *, hands: bool = False, alarm: bool = False, retime: boo
     if alarm:
         signal.signal(signal.SIGALRM, _alarm)
         signal.setitimer(signal.ITIMER_REAL, HANG)
+    program = None
     try:
         doc = api.loads(text, FUZZ_PATH)
         doc.render()
@@ -162,19 +232,34 @@ def exercise(text: str, *, hands: bool = False, alarm: bool = False, retime: boo
                 out.stages.append("compiled")
             if hands:  # primdsl compile --hand: the program checked against each hand
                 for h in HANDS:
-                    program, diags = api.lower_document(doc, hand=str(h))
+                    _, diags = api.lower_document(doc, hand=str(h))
                     no_loc(diags, "compile")
+        if profile is not None:
+            stage = "profile"
+            _profile_stage(doc, profile)
+            out.stages.append("profile")
+        if story is not None and doc.ok and program is not None:
+            stage = "dryrun"
+            t1 = time.perf_counter()
+            _dry_run(program, story)
+            dry = time.perf_counter() - t1
+            t0 += dry  # judged apart
+            out.stages.append("dryrun")
+            if dry > DRYRUN_SLOW:
+                out.findings.append(Finding("slow", "dryrun", f"the dry run took {dry:.2f} s", text, dry, detail=story.decode("utf-8", "replace")))
     except _Hang as exc:
         out.findings.append(Finding("hang", stage, str(exc), text, exc_type="hang"))
     except Exception as exc:
+        extra = {"dryrun": story, "profile": profile}.get(stage)
+        detail = traceback.format_exc() + (f"\n--- the {stage} input:\n{extra.decode('utf-8', 'replace')}" if extra else "")
         out.findings.append(Finding("crash", stage, f"{type(exc).__name__}: {exc}", text,
-                                    exc_type=type(exc).__name__, detail=traceback.format_exc()))
+                                    exc_type=type(exc).__name__, detail=detail))
     finally:
         if alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
     out.seconds = time.perf_counter() - t0
     if out.seconds > SLOW and retime and not any(f.kind == "hang" for f in out.findings):
-        out.seconds = min(out.seconds, exercise(text, hands=hands, alarm=alarm, retime=False).seconds)
+        out.seconds = min(out.seconds, exercise(text, hands=hands, alarm=alarm, retime=False, profile=profile).seconds)
     if out.seconds > SLOW and not any(f.kind == "hang" for f in out.findings):
         out.findings.append(Finding("slow", "all", f"{out.seconds:.2f} s", text, out.seconds))
     for f in out.findings:
@@ -205,10 +290,17 @@ def _difference(a: Any, b: Any) -> str:
 
 #: findings of bugs already reported but not yet fixed, by name: the test that records each
 #: (an xfail test in tests/test_fuzz_short.py) and a predicate that recognises a finding as
-#: an instance of it. Empty: the four bugs the first long run found (KeyError 'palm',
-#: H002 without a location, fmt regrouping transitions, slow recovery) are fixed, and
-#: the tests at the end of tests/test_fuzz_short.py keep them fixed.
-KNOWN_BUGS: dict[str, tuple[str, Callable[[Any], bool]]] = {}
+#: an instance of it. The four bugs the first long run found (KeyError 'palm', H002 without
+#: a location, fmt regrouping transitions, slow recovery) are fixed, and the tests at the
+#: end of tests/test_fuzz_short.py keep them fixed; so are the front end's of the second
+#: fuzzer (tests/front/test_limits.py). Stories and hand profiles are not yet validated.
+_STORY_CRASHES = {"IndexError", "KeyError", "OverflowError", "UnicodeDecodeError", "RecursionError", "TypeError", "ValueError"}
+KNOWN_BUGS: dict[str, tuple[str, Callable[[Any], bool]]] = {
+    "story_not_validated": ("test_a_broken_story_is_a_story_error",
+                            lambda get: get("kind") == "crash" and get("stage") == "dryrun" and get("exc_type") in _STORY_CRASHES),
+    "profile_nested_deep": ("test_a_hand_profile_nested_deep_is_a_profile_error",
+                            lambda get: get("kind") == "crash" and get("stage") == "profile" and get("exc_type") == "RecursionError"),
+}
 
 
 def known_bug(f: Finding | dict[str, Any]) -> str | None:
@@ -300,13 +392,22 @@ class Stats:
         self.findings += other.findings
 
 
+def extras_of(seed: int, i: int, text: str) -> tuple[bytes | None, bytes | None]:
+    """The generated story and hand profile that go with input i of seed `seed` (or None)."""
+    rng = random.Random(f"{seed}:{i}:extras")
+    story = gen_story(rng, text) if i % STORY_EVERY == 0 else None
+    profile = gen_profile(rng) if i % PROFILE_EVERY == 0 else None
+    return story, profile
+
+
 def run_rng(seed: int, start: int, count: int, hands_every: int = 4) -> Stats:
     """Inputs ``start .. start + count - 1`` of `seed` from the rng-driven generators."""
     corpus = Corpus.load()
     st = Stats()
     for i in range(start, start + count):
         gen, text = input_of(seed, i, corpus)
-        st.add(gen, text, exercise(text, hands=i % hands_every == 0, alarm=True))
+        story, profile = extras_of(seed, i, text)
+        st.add(gen, text, exercise(text, hands=i % hands_every == 0, alarm=True, story=story, profile=profile))
     return st
 
 

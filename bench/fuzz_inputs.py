@@ -325,10 +325,160 @@ def gen_task(rng: random.Random, c: Corpus | None = None) -> str:
     return "\n".join(out) + "\n"
 
 
+# ---------------------------------------------------------------------- stress inputs
+#: comment lines that once cost exponential time (the line-continuation look-ahead)
+def _comment_line(rng: random.Random) -> str:
+    k = rng.randint(4, 40)
+    return rng.choice(["# " * k, "#" * k, "# note" + " " * k, "#" + " #" * k + " ", "   " + "# " * k + "\t"])
+
+
+def _param_chain(rng: random.Random) -> str:
+    n = rng.choice([2, 50, 200, 400, 1200])
+    kind = rng.choice(["backward", "forward", "cycle", "backward"])
+    if kind == "forward":
+        ps = ["param p0 = 1 N"] + [f"param p{i} = p{i - 1} + 1 N" for i in range(1, n + 1)]
+    else:
+        ps = [f"param p{i} = p{(i + 1) % n if kind == 'cycle' else i + 1} {rng.choice('+-')} {_num(rng, 0.2, True)} N" for i in range(n)]
+        ps += [] if kind == "cycle" else [f"param p{n} = {_num(rng, 0.2, True)} N"]
+    rng.shuffle(ps) if rng.random() < 0.2 else None
+    return "\n".join(ps)
+
+
+#: numbers and units out of range, and values that must be positive
+HUGE = ["1e309", "1e308", "9e999", "1.8e308", "1e-400", "123456789e300"]
+BAD_UNITS = ["mm^-400", "mm^400", "s^99999999999999999999", "N^13", "kN^-13", "(mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12*mm^12)"]
+BAD_VALUES = ["-5 mm/s", "0 mm/s", "-1 s", "0 s", "-2 N", "0 N", "1 N / 0", "0 N / 0", "1e200 N * 1e200", "1e306 kN"]
+
+
+def gen_stress(rng: random.Random, c: Corpus) -> str:
+    """What an independent fuzzer found: comment banners (also with trailing spaces and
+    CRLF), long parameter chains and cycles, huge numbers and exponents, values that must
+    be positive, expressions nested past the limit, a lone surrogate; into a corpus file."""
+    lines = rng.choice(c.texts).split("\n")
+    for _ in range(rng.randint(1, 3)):
+        what = rng.choice(["comment", "comment", "chain", "number", "unit", "value", "deep", "surrogate"])
+        k = rng.randrange(len(lines) + 1)
+        if what == "comment":
+            lines.insert(k, _comment_line(rng))
+        elif what == "chain":
+            first = next((i for i, x in enumerate(lines) if x.startswith(("state ", "transition "))), len(lines))
+            lines.insert(first, _param_chain(rng))
+            press = next((i for i, x in enumerate(lines) if re.search(r"\bPress\d*\(", x)), None)
+            if press is not None and rng.random() < 0.7:
+                lines.insert(press + 1, "    set Press { force = p0 }")
+        elif what in ("number", "unit", "value"):
+            nums = [(i, m) for i, x in enumerate(lines) for m in re.finditer(r"\b[0-9]+(\.[0-9]*)?( ?(mm/s|mm|N|s|ms|deg))?\b", x)
+                    if not x.lstrip().startswith("#")]
+            if not nums:
+                continue
+            i, m = rng.choice(nums)
+            if what == "number":
+                new = rng.choice(HUGE) + (m.group(2) or "")
+            elif what == "unit":
+                new = m.group(0).split()[0] + " " + rng.choice(BAD_UNITS)
+            else:
+                new = rng.choice(BAD_VALUES)
+            lines[i] = lines[i][: m.start()] + new + lines[i][m.end():]
+        elif what == "deep":
+            d = rng.choice([100, 118, 125, 140])
+            lines.insert(k, "param deep = " + "(1 N + " * d + "1 N" + ")" * d)
+        else:
+            strings = [(i, x.index('"')) for i, x in enumerate(lines) if '"' in x]
+            if strings:
+                i, j = rng.choice(strings)
+                lines[i] = lines[i][: j + 1] + rng.choice(["\ud800", "\udfff", "\udc80x"]) + lines[i][j + 1:]
+    text = "\n".join(lines)
+    return text.replace("\n", "\r\n") if rng.random() < 0.25 else text
+
+
+# ---------------------------------------------------------------------- stories and hand profiles
+def _names(text: str, what: str) -> list[str]:
+    return re.findall(rf"^\s*{what}\s+([A-Za-z_][A-Za-z0-9_]*)", text, re.M)
+
+
+def _nested(rng: random.Random, depth: int, leaf: str = "1.0") -> str:
+    return "[" * depth + leaf + "]" * depth
+
+
+def gen_story(rng: random.Random, task_text: str) -> bytes:
+    """A story TOML for a task's dry run (`primdsl dryrun --story`): readings and search
+    profiles of its states and fingers, with broken entries now and then (wrong lengths and
+    types, unknown names, nan and inf, negative times, arrays nested deep, other encodings)."""
+    states = _names(task_text, "state") or ["A"]
+    fingers = _names(task_text, "finger") or ["f1"]
+    bad = rng.random() < 0.6
+
+    def value(good: str, *wrong: str) -> str:
+        return rng.choice(wrong) if bad and wrong and rng.random() < 0.3 else good
+
+    def force() -> str:
+        return value(f"[{_f(rng)}, {_f(rng)}, {_f(rng)}]", "[1.0]", "[]", '"123"', "[nan, 0.0, 1.0]", "[inf, 0, 0]",
+                     "[1e308, 1e308, 1e308]", "[1, 2, 3, 4]", _nested(rng, rng.choice([3, 50, 1000])), "true")
+
+    out = [f'name = "{value("fuzz", "")}"', f'description = "{value("a generated story", "x" * 300)}"']
+    for _ in range(rng.randint(0, 4)):
+        out += ["", "[[reading]]", f'state = "{value(rng.choice(states), "nowhere", "")}"',
+                f'finger = "{value(rng.choice(fingers), "f99", "env")}"', f"force = {force()}"]
+        if rng.random() < 0.6:
+            after = value(f"{rng.uniform(0, 2):.3f}", "-1.0", "nan", "inf", "1e308", '"soon"')
+            out.append(f"after = {after}")
+        if rng.random() < 0.4:
+            out.append(f"visits = {value('[1]', '[0]', '[1.5]', '[-3]', '[]', '[1e20]')}")
+    for _ in range(rng.randint(0, 2)):
+        out += ["", "[[search]]", f'state = "{value(rng.choice(states), "nowhere")}"',
+                f'finger = "{value(rng.choice(fingers), "f99")}"',
+                f'axis = "{value(rng.choice("xyz"), "w", "")}"', f'stroke_axis = "{value(rng.choice("xyz"), "q")}"',
+                "gaps_mm = " + value("[" + ", ".join(f"{rng.uniform(1, 40):.1f}" for _ in range(rng.randint(0, 3))) + "]",
+                                     "[1e308]", "[nan]", "[-5.0]", '"1"', _nested(rng, 500)),
+                "top_mm = " + value(f"{rng.uniform(20, 60):.1f}", "inf", "-1", '"top"')]
+    text = "\n".join(out) + "\n"
+    enc = rng.random()
+    if bad and enc < 0.05:
+        return text.encode("utf-16")
+    if bad and enc < 0.1:
+        return text.encode("utf-8") + bytes([0xFF, 0xFE, 0x80])
+    if bad and enc < 0.15:
+        return text.replace("fuzz", "f\u00fczz").encode("latin-1")
+    return text.encode("utf-8")
+
+
+def _f(rng: random.Random) -> str:
+    return f"{rng.choice([0.0, 0.0, rng.uniform(-3, 3), rng.uniform(0, 10)]):.3f}"
+
+
+PROFILES = sorted((ROOT / "hand_profiles").glob("*.toml"))
+
+
+def gen_profile(rng: random.Random) -> bytes:
+    """A hand profile: a shipped one with a few mutations (values of other types, keys
+    dropped or doubled, arrays and `coupled` nested deep, other encodings)."""
+    text = rng.choice(PROFILES).read_text(encoding="utf-8")
+    lines = text.split("\n")
+    for _ in range(rng.randint(1, 4)):
+        k = rng.randrange(len(lines))
+        line = lines[k]
+        what = rng.random()
+        if "=" in line and not line.lstrip().startswith("#") and what < 0.5:
+            key = line.split("=", 1)[0]
+            new = rng.choice(["true", "false", "-1", "0", "1e308", "nan", "inf", '""', '"x"', "[]", "{}",
+                              _nested(rng, rng.choice([2, 100, 1000]), '"a"'), "3.5", "99999999999999999999"])
+            lines[k] = f"{key}= {new}"
+        elif what < 0.65:
+            lines.insert(k, f"coupled = {_nested(rng, rng.choice([2, 500]), chr(34) + 'j' + chr(34))}")
+        elif what < 0.8:
+            del lines[k]
+        elif what < 0.9:
+            lines.insert(k, line)
+        else:
+            lines.insert(k, rng.choice(["[[finger]]", 'name = "extra"', "dof = true", "[arm]", "[[finger]]\nname = \"f1\""]))
+    out = "\n".join(lines)
+    return out.encode("utf-16") if rng.random() < 0.03 else out.encode("utf-8")
+
+
 GENERATORS: dict[str, Callable[[random.Random, Corpus], str]] = {
-    "generated": gen_task, "token": gen_token, "line": gen_line, "char": gen_char,
+    "generated": gen_task, "token": gen_token, "line": gen_line, "char": gen_char, "stress": gen_stress,
 }
-WEIGHTS = {"generated": 3, "token": 4, "line": 2, "char": 1}
+WEIGHTS = {"generated": 3, "token": 4, "line": 2, "char": 1, "stress": 1}
 
 
 def input_of(seed: int, i: int, corpus: Corpus) -> tuple[str, str]:

@@ -52,13 +52,34 @@ def test_seeded_inputs_reach_every_stage():
     st_ = F.Stats()
     for i in range(N_SEEDED):
         gen, text = F.input_of(7, i, CORPUS)
-        o = F.exercise(text, hands=i % 8 == 0)
+        story, profile = F.extras_of(7, i, text)
+        o = F.exercise(text, hands=i % 8 == 0, story=story, profile=profile)
         o.findings = _new(o.findings)
         st_.add(gen, text, o)
     assert not st_.findings, st_.findings[:3]
     assert st_.reached["check"] == N_SEEDED
     assert st_.reached.get("report", 0) >= N_SEEDED // 10 and st_.reached.get("compiled", 0) >= N_SEEDED // 10, st_.reached
+    assert st_.reached.get("profile", 0) >= N_SEEDED // 10 and st_.reached.get("dryrun", 0) >= 1, st_.reached
     assert set(st_.by_generator) == set(F.GENERATORS)
+
+
+def test_stress_inputs_of_the_second_fuzzer_go_through_cleanly():
+    """Comment banners, parameter chains, huge numbers and exponents, values that must be
+    positive, deep nesting, lone surrogates: every one a located diagnostic, in time."""
+    for i in range(40):
+        text = F.gen_stress(random.Random(f"stress:{i}"), CORPUS)
+        found = _new(F.exercise(text).findings)
+        assert not found, _show(found)
+
+
+def test_the_stories_and_profiles_generated_are_read_as_the_cli_reads_them():
+    from primdsl import api
+
+    doc = api.load(ROOT / "tasks" / "childproof_cap.prim")
+    good = [F.gen_story(random.Random(k), (ROOT / "tasks" / "childproof_cap.prim").read_text(encoding="utf-8")) for k in range(30)]
+    o = F.exercise(doc.sources[doc.path].text, story=good[0], profile=F.gen_profile(random.Random(1)))
+    assert "dryrun" in o.stages and "profile" in o.stages
+    assert any(b"[[reading]]" in x for x in good) and any(b"[[search]]" in x for x in good)
 
 
 def test_task_files_pass_every_stage_cleanly():
@@ -221,3 +242,32 @@ def test_fmt_keeps_a_component_of_a_number_apart_from_a_unit(tmp_path):
     res = api.format_file(path)
     assert res.refused is None, res.refused
     assert "(0).x" in path.read_text(encoding="utf-8")
+
+
+# ------------------------------------------------- bugs known, not yet fixed (F.KNOWN_BUGS)
+@pytest.mark.xfail(strict=True, reason="stories are not validated yet: a short force list ends in IndexError")
+def test_a_broken_story_is_a_story_error(tmp_path):
+    from primdsl import api
+    from primdsl.runtime import StoryError
+
+    doc = api.load(ROOT / "tasks" / "childproof_cap.prim")
+    story = tmp_path / "short.toml"
+    story.write_text('name = "short"\n[[reading]]\nstate = "test_free"\nfinger = "F0"\nforce = [1.0]\n', encoding="utf-8")
+    try:
+        api.dry_run(doc, story)
+    except StoryError:
+        pass
+
+
+@pytest.mark.xfail(strict=True, reason="hand profiles nested deep end in RecursionError")
+def test_a_hand_profile_nested_deep_is_a_profile_error(tmp_path):
+    from primdsl.hands import load_profile
+    from primdsl.hands.profile import ProfileError
+
+    text = (ROOT / "hand_profiles" / "fig6_minimal.toml").read_text(encoding="utf-8")
+    path = tmp_path / "deep.toml"
+    path.write_text(text.replace("[arm]", "coupled = " + "[" * 1000 + '"j"' + "]" * 1000 + "\n[arm]", 1), encoding="utf-8")
+    try:
+        load_profile(path)
+    except ProfileError:
+        pass
