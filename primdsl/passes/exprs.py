@@ -16,6 +16,7 @@ from .. import ir
 from .. import units as U
 from ..diagnostics import Note, Sink, did_you_mean
 from .order import components, expr_refs, is_cycle
+from .values import Folder
 from .scope import ENV, HAND, Scope
 
 
@@ -58,7 +59,7 @@ class Typer:
         self.sink = sink
         self._value_types: dict[str, Ty] = {}  # parameters and sensed values typed so far
         self._labels = _action_labels(scope)
-        self._folder = None
+        self._folder: Folder | None = None
 
     # ------------------------------------------------------------------ names
     def value_type(self, name: str) -> Ty | None:
@@ -369,9 +370,7 @@ class Typer:
         """The value of `e` in SI when it is known before the run (numbers, parameters and
         arithmetic on them), else None: the lowering's own folding."""
         if self._folder is None:
-            from ..lower.exprs import Folder  # the lowering is imported by every check that passes
-
-            self._folder = Folder(self.scope, Sink())  # its M008 are the passes' already
+            self._folder = Folder(self.scope, Sink())  # its M008 are the Typer's already
         return self._folder.fold(e)
 
     def expect_sign(self, e: ir.Expr | None, dim: U.Dim, what: str, code: str, *, zero_ok: bool = False) -> None:
