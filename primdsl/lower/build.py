@@ -21,6 +21,7 @@ carries a bound; every failure is a named `PFailure`.
 """
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field
 
 from .. import ir
@@ -492,6 +493,16 @@ def lower_task(scope: Scope, *, caps=None, hand_name: str | None = None) -> tupl
     `caps` maps task fingers to `checks.FingerCaps` of a hand (force sensing, force
     limit) for the hand-specific checks. Returns (None, diagnostics) on errors.
     """
+    enabled = gc.isenabled()
+    gc.disable()  # as in loader.load_text: many objects, few freed, nothing cyclic to find
+    try:
+        return _lower(scope, caps, hand_name)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _lower(scope: Scope, caps, hand_name: str | None) -> tuple[P.Program | None, list[Diagnostic]]:
     from .checks import check_program
 
     sink = Sink()
