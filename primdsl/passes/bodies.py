@@ -233,6 +233,15 @@ def run(scope: Scope, sink: Sink, typer: Typer) -> None:
         sink.error("V010", f"plane '{task.plane}' must be xy, xz or yz", task.span)
     if task.initial is not None and task.initial not in scope.states:
         sink.error("N004", f"initial state '{task.initial}' is not a state{did_you_mean(task.initial, scope.states)}", task.span)
+    for lib in (*scope.libraries, task):  # a declared primitive's defaults, as its settings
+        for decl in lib.primitives:
+            prim = scope.primitives.get(decl.name)
+            if prim is None or prim.span is not decl.span:
+                continue  # not the one in force (declared twice, or a built-in's name)
+            for a in decl.props:
+                spec = prim.lowers.param(a.name)
+                if spec is not None and a.name in prim.defaults:
+                    _check_value(spec, a.value, typer, sink, decl.name)
     for s in task.settings:
         check_setting(s, scope, typer, sink, None)
     for st in task.states:

@@ -175,3 +175,9 @@ def test_check_of_dev_zero_ends_at_once(cli):
     code, out, err = cli("check", "/dev/zero")
     assert code == 1 and "F003" in out + err
     assert time.perf_counter() - t0 < 5.0
+
+
+def test_a_declared_primitives_defaults_are_checked_as_its_settings():
+    text = HEAD + 'primitive Slide "slide" { lowers = translate; speed = -1 mm/s; distance = 1 s }\nstate a {\n    Slide1(f1)\n}\n'
+    doc = api.loads(text, "decl.prim")
+    assert [(d.code, d.span.line) for d in doc.errors] == [("V012", 4), ("U001", 4)], doc.render()
