@@ -111,7 +111,7 @@ def measure(reps: int) -> dict[str, Any]:
             text = chain(n)
             path = file(f"chain{n}.prim", text)
             wall, check_cpu, code, _ = _cli(path, reps)
-            cpu, found = _cpu(text, reps)
+            cpu, found = _cpu(text, reps if n > 1000 else 3 * reps)  # the small one: more tries against noise
             rows[n] = {"states": n, "bytes": len(text), "check_wall_s": round(wall, 3), "check_cpu_s": round(check_cpu, 3),
                        "exit": code, "loads_cpu_s": round(cpu, 3), "codes": found}
         out["chain"] = list(rows.values())
