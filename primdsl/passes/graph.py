@@ -139,5 +139,8 @@ def run(scope: Scope, sink: Sink) -> None:
                        help=f"add a transition out of it: transition {s.name} -> ...")
     _report_unbounded(names, edges, sink, "states")
     for body in (*task.states, *task.transitions):
+        if len(body.steps) < 1:
+            continue  # no steps, no loop among them
         nodes, step_edges = _step_edges(body, scope)
-        _report_unbounded(nodes, step_edges, sink, "steps")
+        if step_edges:
+            _report_unbounded(nodes, step_edges, sink, "steps")
