@@ -148,10 +148,10 @@ def _dry_run(program: Any, story: bytes) -> str:
     from primdsl.runtime import ScriptedBackend, StoryError, default_story, load_story, run_program
 
     try:
-        chosen = load_story(_scratch("story.toml", story), default_story(program))
+        chosen = load_story(_scratch("story.toml", story), default_story(program), program)
     except StoryError:
         return "refused"
-    backend = ScriptedBackend(program.fingers, chosen, control_period=0.002)
+    backend = ScriptedBackend(program.fingers, chosen, control_period=0.002, ramps=True)
     return run_program(program, backend, max_time=DRYRUN_MAX).to_dict().get("outcome", "ran")
 
 
@@ -290,17 +290,11 @@ def _difference(a: Any, b: Any) -> str:
 
 #: findings of bugs already reported but not yet fixed, by name: the test that records each
 #: (an xfail test in tests/test_fuzz_short.py) and a predicate that recognises a finding as
-#: an instance of it. The four bugs the first long run found (KeyError 'palm', H002 without
-#: a location, fmt regrouping transitions, slow recovery) are fixed, and the tests at the
-#: end of tests/test_fuzz_short.py keep them fixed; so are the front end's of the second
-#: fuzzer (tests/front/test_limits.py). Stories and hand profiles are not yet validated.
-_STORY_CRASHES = {"IndexError", "KeyError", "OverflowError", "UnicodeDecodeError", "RecursionError", "TypeError", "ValueError"}
-KNOWN_BUGS: dict[str, tuple[str, Callable[[Any], bool]]] = {
-    "story_not_validated": ("test_a_broken_story_is_a_story_error",
-                            lambda get: get("kind") == "crash" and get("stage") == "dryrun" and get("exc_type") in _STORY_CRASHES),
-    "profile_nested_deep": ("test_a_hand_profile_nested_deep_is_a_profile_error",
-                            lambda get: get("kind") == "crash" and get("stage") == "profile" and get("exc_type") == "RecursionError"),
-}
+#: an instance of it. Empty: the four bugs the first long run found (KeyError 'palm', H002
+#: without a location, fmt regrouping transitions, slow recovery) are fixed, and the tests at
+#: the end of tests/test_fuzz_short.py keep them fixed; so are the second fuzzer's
+#: (tests/front/test_limits.py, and the story and hand profile cases there).
+KNOWN_BUGS: dict[str, tuple[str, Callable[[Any], bool]]] = {}
 
 
 def known_bug(f: Finding | dict[str, Any]) -> str | None:

@@ -244,8 +244,7 @@ def test_fmt_keeps_a_component_of_a_number_apart_from_a_unit(tmp_path):
     assert "(0).x" in path.read_text(encoding="utf-8")
 
 
-# ------------------------------------------------- bugs known, not yet fixed (F.KNOWN_BUGS)
-@pytest.mark.xfail(strict=True, reason="stories are not validated yet: a short force list ends in IndexError")
+# ------------------------------------------------- the second fuzzer's, in stories and profiles
 def test_a_broken_story_is_a_story_error(tmp_path):
     from primdsl import api
     from primdsl.runtime import StoryError
@@ -253,13 +252,10 @@ def test_a_broken_story_is_a_story_error(tmp_path):
     doc = api.load(ROOT / "tasks" / "childproof_cap.prim")
     story = tmp_path / "short.toml"
     story.write_text('name = "short"\n[[reading]]\nstate = "test_free"\nfinger = "F0"\nforce = [1.0]\n', encoding="utf-8")
-    try:
+    with pytest.raises(StoryError):
         api.dry_run(doc, story)
-    except StoryError:
-        pass
 
 
-@pytest.mark.xfail(strict=True, reason="hand profiles nested deep end in RecursionError")
 def test_a_hand_profile_nested_deep_is_a_profile_error(tmp_path):
     from primdsl.hands import load_profile
     from primdsl.hands.profile import ProfileError
@@ -267,7 +263,5 @@ def test_a_hand_profile_nested_deep_is_a_profile_error(tmp_path):
     text = (ROOT / "hand_profiles" / "fig6_minimal.toml").read_text(encoding="utf-8")
     path = tmp_path / "deep.toml"
     path.write_text(text.replace("[arm]", "coupled = " + "[" * 1000 + '"j"' + "]" * 1000 + "\n[arm]", 1), encoding="utf-8")
-    try:
+    with pytest.raises(ProfileError):
         load_profile(path)
-    except ProfileError:
-        pass
