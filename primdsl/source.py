@@ -24,6 +24,15 @@ class Span:
         return f"{self.file}:{self.line}:{self.col}"
 
 
+def _span_init(self: Span, file: str, line: int, col: int, end_line: int, end_col: int) -> None:
+    # the parser makes one a node (some 100,000 for a large file): the record's general
+    # __init__ costs several times this; the fields are the same (frozen: set past __setattr__)
+    self.__dict__.update(file=file, line=line, col=col, end_line=end_line, end_col=end_col)
+
+
+Span.__init__ = _span_init  # type: ignore[method-assign]
+
+
 @record(kw_only=False)
 class Source:
     """One file's text. `path` is what diagnostics print (as the user named it)."""
