@@ -16,7 +16,7 @@ PACKAGE = ROOT / "primdsl"
 LAYERS: tuple[frozenset[str], ...] = (
     frozenset({"names", "records", "registry", "source", "diagnostics", "codes", "units", "ir", "graphs", "patterns",
                "stdlib", "grammar", "hand_profiles"}),
-    frozenset({"syntax", "formatter", "primitives", "hands"}),
+    frozenset({"syntax", "formatter", "primitives", "lowerings", "hands"}),
     frozenset({"passes", "loader", "build"}),
     frozenset({"analysis"}), frozenset({"lower"}),  # apart: neither may import the other (checked below)
     frozenset({"backend", "runtime"}),
