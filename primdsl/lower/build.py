@@ -512,17 +512,18 @@ def lower_task(scope: Scope, *, caps=None, hand_name: str | None = None,
     enabled = gc.isenabled()
     gc.disable()  # as in loader.load_text: many objects, few freed, nothing cyclic to find
     try:
-        return _lower(scope, caps, hand_name)
+        return _lower(scope, caps, hand_name, frozenset(rigid))
     finally:
         if enabled:
             gc.enable()
 
 
-def _lower(scope: Scope, caps, hand_name: str | None) -> tuple[P.Program | None, list[Diagnostic]]:
+def _lower(scope: Scope, caps, hand_name: str | None,
+           rigid: frozenset[str] = frozenset()) -> tuple[P.Program | None, list[Diagnostic]]:
     from .checks import check_program
 
     sink = Sink()
-    builder = _Builder(scope, sink, frozenset(rigid))
+    builder = _Builder(scope, sink, rigid)
     program = builder.build()
     diags = sorted(sink.items, key=sort_key)
     if program is None or any(d.is_error for d in diags):
