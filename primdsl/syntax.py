@@ -441,7 +441,7 @@ def parse(source: Source) -> ParseResult:
                 exc = exc2
     if tree is None:
         return ParseResult(source, None, diags, comments)
-    builder = _Builder(source)
+    builder = _IRBuilder(source)
     task = builder.transform(tree)
     for deep in builder.too_deep:  # each such statement is left out; the rest is read as it is
         diags.append(error("P012", f"this expression is nested more than {MAX_DEPTH} levels deep",
@@ -462,7 +462,7 @@ def parse_state_arg(source: Source) -> tuple[ir.State | None, list[Diagnostic]]:
         tree = _lark_parse(source.text, start="state_arg")
     except UnexpectedInput as exc:
         return None, [_syntax_diagnostic(source, exc)]
-    builder = _Builder(source)
+    builder = _IRBuilder(source)
     state = builder.transform(tree)
     return state, builder.diagnostics
 
@@ -501,7 +501,7 @@ def _unquote(tok: Token) -> str:
 _ACTION_RE = re.compile(r"([A-Za-z_]*[A-Za-z_])([0-9]*)$")
 
 
-class _Builder:
+class _IRBuilder:
     """Maps the parse tree to IR nodes, bottom up: a method per rule (or alias) takes the
     rule's meta (positions) and its transformed children. Semantic slips found here
     become diagnostics. (A plain walk: Lark's Transformer with v_args costs more to set

@@ -1,5 +1,5 @@
 """Lowering: checked tasks -> hybrid position/force programs (state machines with guards)."""
-from .build import lower_task
+from .assemble import lower_task
 from .checks import FingerCaps, check_hand, check_program
 from .program import Program, PState, from_json, json_schema, to_json
 from .render import listing, tables

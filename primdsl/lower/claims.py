@@ -21,7 +21,7 @@ from ..names import ENV
 from ..passes.scope import Scope
 from ..primitives import PrimitiveDef
 from . import program as P
-from .exprs import Lowerer
+from .lowerer import Lowerer
 
 __all__ = ["AXES", "Claim", "GraspInfo", "Lowered", "ParamValues", "Context", "axis_of", "direction_axis", "lower_action", "merge"]
 

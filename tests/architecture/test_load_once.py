@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import primdsl
-from primdsl.lower import build
+from primdsl.lower import assemble as build
 
 from conftest import TASKS
 

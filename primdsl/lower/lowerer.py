@@ -12,7 +12,7 @@ import math
 from .. import ir
 from ..diagnostics import Sink
 from ..passes.exprs import face_id
-from ..passes.values import Folder, unit_scale  # noqa: F401 (the checks fold parameters as the lowering does)
+from ..passes.values import Folder
 from ..passes.scope import Scope
 from . import program as P
 from primdsl.names import AXIS_INDEX

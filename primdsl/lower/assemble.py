@@ -30,7 +30,9 @@ from ..diagnostics import Diagnostic, Sink, sort_key
 from ..passes.scope import ENV, HAND, Scope
 from . import program as P
 from .claims import AXES, Claim, GraspInfo, Lowered, lower_action, merge
-from .exprs import AXIS_INDEX, Folder, Lowerer, unit_scale
+from ..passes.values import Folder, unit_scale
+from ..names import AXIS_INDEX
+from .lowerer import Lowerer
 
 DEFAULT_SPEED = 0.02  # m/s when a motion gives none
 DEFAULT_TOUCH = 0.2  # N: the force that ends a touch with no 'until'
@@ -55,7 +57,7 @@ class StateLowering:
     names: list[str] = field(default_factory=list)  # its program states, in order
 
 
-class _Builder:
+class _Assembler:
     def __init__(self, scope: Scope, sink: Sink) -> None:
         self.scope = scope
         self.task = scope.task
@@ -506,7 +508,7 @@ def _lower(scope: Scope, caps, hand_name: str | None) -> tuple[P.Program | None,
     from .checks import check_program
 
     sink = Sink()
-    builder = _Builder(scope, sink)
+    builder = _Assembler(scope, sink)
     program = builder.build()
     diags = sorted(sink.items, key=sort_key)
     if program is None or any(d.is_error for d in diags):
