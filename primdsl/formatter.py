@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Iterable, Sequence
 
+from .records import record
 from . import ir
 from .syntax import Comment
 
@@ -162,7 +163,7 @@ def axis_spec(a: ir.AxisSpec) -> str:
 # ------------------------------------------------------------------ layout with comments
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class _Comments:
     leading: dict[int, list[Comment]] = field(default_factory=dict)  # id(node) -> comments before it
     trailing: dict[int, str] = field(default_factory=dict)

@@ -22,8 +22,9 @@ carries a bound; every failure is a named `PFailure`.
 from __future__ import annotations
 
 import gc
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from ..records import record
 from .. import ir
 from ..passes.choice import choose_alternative
 from ..diagnostics import Diagnostic, Sink, sort_key
@@ -45,7 +46,7 @@ IMPLICIT_FAILURES = {
 }
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class StateLowering:
     state: ir.State
     alternative: int

@@ -14,15 +14,15 @@ Loops without a bound are G003 of the task checks.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 
+from ..records import record
 from ..diagnostics import Diagnostic, Note, Sink, sort_key
 from . import program as P
 from .claims import GraspInfo
 from primdsl.names import AXES
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FingerCaps:
     """What a hand finger mapped to a task finger can do (for K004/K005)."""
 

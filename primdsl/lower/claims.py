@@ -12,8 +12,9 @@ lowerings themselves are the modules of that package.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from ..records import record
 from .. import ir
 from ..diagnostics import Note, Sink
 from ..lowerings import AXES, BOOL, DIRECTION, INT, NAME, VECTOR, GraspInfo, axis_of, direction_axis
@@ -26,14 +27,14 @@ from .lowerer import Lowerer
 __all__ = ["AXES", "Claim", "GraspInfo", "Lowered", "ParamValues", "Context", "axis_of", "direction_axis", "lower_action", "merge"]
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Claim:
     prog: P.AxisProgram
     strong: bool
     action: str  # the primitive action, as written
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Lowered:
     """What one primitive action lowers to."""
 

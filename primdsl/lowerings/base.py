@@ -3,7 +3,7 @@ function gets, and the one table `LOWERINGS` (see the package docstring)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Any, Callable, Protocol
 
 from .. import units as U
@@ -48,7 +48,7 @@ def quantity(name: str, dim: U.Dim, default: object, doc: str) -> ParamSpec:
     return ParamSpec(name, "quantity", dim, default, doc)
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class GraspInfo:
     """A grasp between fingers, for the acquisition states and the fixed-surface check."""
 
