@@ -22,15 +22,18 @@ carries a bound; every failure is a named `PFailure`.
 from __future__ import annotations
 
 import gc
-from dataclasses import dataclass, field
+from dataclasses import field
 
+from ..records import record
 from .. import ir
 from ..passes.choice import choose_alternative
 from ..diagnostics import Diagnostic, Sink, sort_key
 from ..passes.scope import ENV, HAND, Scope
 from . import program as P
 from .claims import AXES, Claim, GraspInfo, Lowered, lower_action, merge
-from .exprs import AXIS_INDEX, Folder, Lowerer, unit_scale
+from ..passes.values import Folder, unit_scale
+from ..names import AXIS_INDEX
+from .lowerer import Lowerer
 
 DEFAULT_SPEED = 0.02  # m/s when a motion gives none
 DEFAULT_TOUCH = 0.2  # N: the force that ends a touch with no 'until'
@@ -43,7 +46,7 @@ IMPLICIT_FAILURES = {
 }
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class StateLowering:
     state: ir.State
     alternative: int
@@ -55,7 +58,7 @@ class StateLowering:
     names: list[str] = field(default_factory=list)  # its program states, in order
 
 
-class _Builder:
+class _Assembler:
     def __init__(self, scope: Scope, sink: Sink, rigid: frozenset[str] = frozenset()) -> None:
         self.rigid = rigid  # task fingers the hand holds rigid on its palm (their grasps close one-sided)
         self.scope = scope
@@ -523,7 +526,7 @@ def _lower(scope: Scope, caps, hand_name: str | None,
     from .checks import check_program
 
     sink = Sink()
-    builder = _Builder(scope, sink, rigid)
+    builder = _Assembler(scope, sink, rigid)
     program = builder.build()
     diags = sorted(sink.items, key=sort_key)
     if program is None or any(d.is_error for d in diags):
