@@ -2,7 +2,8 @@
 
 Letters: P syntax, S structure, N names, D duplicates, A actors, I functional finger
 isolation, U units, V values, G the state graph, L imports, F files, M lowering,
-K static checks on programs, H hands, W warnings of other stages.
+K static checks on programs, H hands, C scene files (and a task's fit to its scene),
+W warnings of other stages.
 `tests/test_codes.py` holds this table to the source and to docs/language.md.
 """
 from __future__ import annotations
@@ -89,4 +90,15 @@ CODES: dict[str, str] = {
     "W001": "a setting that does nothing in its state (warning)",
     "W010": "a grasp whose faces are not opposite (warning)",
     "W011": "a grasp acquisition for other than two fingers is skipped (warning)",
+    "C001": "a scene file that is not valid TOML",
+    "C002": "unknown key in a scene file",
+    "C003": "a key a scene file needs is missing",
+    "C004": "a scene file value of the wrong type",
+    "C005": "a scene file quantity with its unit missing or of the wrong kind",
+    "C006": "a scene file naming a body, joint or finger it does not have",
+    "C007": "a file a scene file names (mesh, MJCF) cannot be found or read",
+    "C008": "a scene predicate that cannot be read",
+    "C009": "a bad value in a scene file (shape, side, range, name, count)",
+    "C010": "a task that does not fit its scene (a face or finger the scene lacks)",
+    "C011": "a scene file that MuJoCo cannot build",
 }

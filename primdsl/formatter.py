@@ -401,7 +401,7 @@ def format_task(task: ir.Task, comments: Sequence[Comment] = (), blank_lines: It
     if task.plane is not None:
         p.emit(0, f"plane {task.plane}")
     if task.scene is not None:
-        p.emit(0, f"scene {task.scene}")
+        p.emit(0, f"scene {task.scene}" if task.scene.isidentifier() else f"scene {string(task.scene)}")
     if task.initial is not None:
         p.emit(0, f"initial {task.initial}")
 

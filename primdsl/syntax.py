@@ -588,7 +588,8 @@ class _Builder:
         return ("plane", str(c[0]), self._span(meta))
 
     def scene_stmt(self, meta, c):
-        return ("scene", str(c[0]), self._span(meta))
+        tok = c[0]
+        return ("scene", _unquote(tok) if getattr(tok, "type", "") == "STRING" else str(tok), self._span(meta))
 
     def initial_stmt(self, meta, c):
         return ("initial", str(c[0]), self._span(meta))

@@ -227,6 +227,8 @@ SCENE_ADAPTERS: dict[str, Callable[[Any, FaultDraw], dict[str, Any]]] = {
 def apply_scene(scene_name: str, scene: Any, d: FaultDraw) -> Any:
     """Apply the draw's pose error and friction change to a scene before it is built."""
     adapter = SCENE_ADAPTERS.get(scene_name)
+    if adapter is None and hasattr(scene, "apply_faults"):  # a data scene: its own bodies
+        adapter = lambda s, dr: s.apply_faults(dr.pose, dr.friction)  # noqa: E731
     if adapter is not None and (any(d.pose) or d.friction != 1.0):
         d.applied.update(adapter(scene, d))
     return scene

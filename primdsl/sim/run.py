@@ -47,7 +47,7 @@ from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Callable
 
 from primdsl.sim.hands import HandSpec, Mapping, hand_mapping, hand_spec, load_hand
-from primdsl.sim.scenes import Mark, SceneEntry, find, kit
+from primdsl.sim.scenes import Mark, SceneEntry, find
 
 if TYPE_CHECKING:  # pragma: no cover
     from primdsl.loader import Document
@@ -120,11 +120,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     if not name:
         p.problem, p.message = "scene", f"{doc.path} names no scene; give --scene"
         return p
-    p.scene = find(name)
-    if p.scene is None:
-        from primdsl.sim.scenes import names
-
-        p.problem, p.message = "scene", f"unknown scene {name!r}; known: {', '.join(names())}"
+    if not _find_scene(p, doc, name, from_task=not scene):
         return p
     program, diags = api.lower_document(doc, hand=str(hand))  # checked against the hand too
     p.diagnostics = list(diags)
@@ -134,6 +130,37 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     p.program = program
     p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers))
     return p
+
+
+def _find_scene(p: Plan, doc: "Document", name: str, from_task: bool) -> bool:
+    """Set `p.scene` from a scene name or file (a task's is relative to the task file), or
+    the plan's problem: an unknown scene, a scene file with errors, a task that does not
+    fit the scene's faces and fingers (`primdsl.sim.scenes.spec.fit_problems`)."""
+    from primdsl.diagnostics import error
+    from primdsl.sim.scenes import SceneFileError, is_file, names
+    from primdsl.sim.scenes.spec import fit_problems
+
+    base = Path(doc.path).parent if from_task else None
+    try:
+        p.scene = find(name, base)
+    except SceneFileError as exc:
+        p.problem, p.message, p.diagnostics = "scene", f"the scene file {name} has errors", list(exc.diagnostics)
+        if exc.source is not None:
+            doc.sources[exc.path] = exc.source
+        return False
+    if p.scene is None:
+        where = f" (relative to {base})" if base is not None and not Path(name).is_absolute() else ""
+        p.problem = "scene"
+        p.message = (f"scene file {name!r} not found{where}" if is_file(name)
+                     else f"unknown scene {name!r}; known: {', '.join(names())}")
+        return False
+    problems = fit_problems(doc.task, p.scene.offer, p.scene.name)
+    if problems:
+        p.problem = "scene"
+        p.message = f"{p.task} does not fit scene {p.scene.name!r}: no trial was run"
+        p.diagnostics = [error("C010", msg, span) for span, msg in problems]
+        return False
+    return True
 
 
 # ---------------------------------------------------------------------- a trial
@@ -243,7 +270,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
         from primdsl.runtime.interpreter import run_program
         from primdsl.sim.backend import MujocoBackend
 
-        k = kit(p.scene.name)
+        k = p.scene.kit()
         scene = k.make_scene(seed)
         hand = k.make_hand(p.spec)
         if faults is not None and faults.active:

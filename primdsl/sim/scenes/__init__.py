@@ -1,25 +1,43 @@
-"""Scenes for the MuJoCo backend, and the registry `primdsl run` looks them up in.
+"""Scenes for the MuJoCo backend, and the one registry `primdsl run` looks them up in.
 
-Scene modules: `towel` (Nagata & Yamanobe), `cap` (Michelman & Allen), `probe` (a table
-and a wall, for tests of the rig). What the trial runner (`primdsl.sim.run`) needs of a
-scene is a *kit*: a module with the functions of `SceneKit` (`cap_kit`, `towel_kit`).
+Three kinds of scene, one table (`entries`):
 
-A task file names its scene (``scene childproof_bottle``); `find` accepts that name, the
-kit's aliases (the task's name, the scene class's own ``name``) and is case-blind.
-Looking a scene up imports nothing heavy: a kit module (and with it mujoco) is imported
-only by `kit()`, when a trial is about to run.
+* *Python scenes* shipped with primdsl, whose physics needs code: `towel` (Nagata &
+  Yamanobe) and `cap` (Michelman & Allen), each with a *kit* module (`towel_kit`,
+  `cap_kit`: the functions of `SceneKit`);
+* *data scenes*: a scene file (TOML, with MJCF where geometry needs it; `spec` reads and
+  checks it, `data` builds it in MuJoCo); the shipped ones live in ``scenes/data/``;
+* scenes of other packages, through the entry point group ``primdsl.scenes``: the entry
+  point's name is the scene's name and it loads to a scene file's path (a `str` or
+  `Path`), or to a kit (a module or object with the attributes of `SceneKit`).
+
+A task file names its scene (``scene childproof_bottle``, or ``scene "box.toml"``: a file
+relative to the task file); ``--scene NAME|FILE`` overrides it. `find` takes a name, an
+alias (case-blind) or a file. Each entry says what the scene offers a task (`SceneOffer`:
+its task faces with their normals and its fingers), and `plan` refuses a task that does
+not fit before any trial. Looking a scene up imports nothing heavy: mujoco comes with
+`SceneEntry.kit()`, when a trial is about to run. `probe` is a table and a wall for
+tests of the rig, not a registered scene.
 """
 from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
+
+from primdsl.sim.scenes.spec import SceneOffer
 
 if TYPE_CHECKING:  # pragma: no cover
     from primdsl.lower.program import Program
     from primdsl.runtime.interpreter import RunResult
     from primdsl.sim.hands import HandSpec
     from primdsl.sim.scene import Scene, SimHand, Verdict
+    from primdsl.sim.scenes.spec import SceneSpec
+
+#: the shipped scene files
+DATA_DIR = Path(__file__).resolve().parent / "data"
+ENTRY_POINT_GROUP = "primdsl.scenes"
 
 
 @dataclass(frozen=True)
@@ -62,39 +80,174 @@ class SceneKit(Protocol):
         ...
 
 
+class SceneFileError(Exception):
+    """A scene file with errors: `diagnostics` (located) and the `source` they point into."""
+
+    def __init__(self, path: str, diagnostics: list, source: Any = None) -> None:
+        self.path, self.diagnostics, self.source = path, diagnostics, source
+        super().__init__(f"{path} has errors")
+
+    def render(self) -> str:
+        from primdsl.diagnostics import render_all
+
+        return render_all(self.diagnostics, {self.path: self.source} if self.source is not None else {})
+
+
 @dataclass(frozen=True)
 class SceneEntry:
+    """One scene of the registry. `module` is a Python kit's module, `path` a scene file,
+    `entry_point` an entry point's ``module:attr``; `origin` says where it comes from."""
+
     name: str
-    module: str  # the kit module
-    aliases: tuple[str, ...]
-    description: str
+    module: str | None = None
+    aliases: tuple[str, ...] = ()
+    description: str = ""
+    path: str | None = None
+    entry_point: str | None = None
+    origin: str = "primdsl (Python)"
+    offer: SceneOffer = SceneOffer()
+
+    def kit(self) -> SceneKit:
+        """The scene's kit (imports mujoco)."""
+        if self.path is not None:
+            got = _kits.get(self.path)
+            if got is None:
+                from primdsl.sim.scenes.data import DataKit
+
+                got = _kits[self.path] = DataKit(load_spec(self.path))
+            return got  # type: ignore[return-value]
+        if self.module is not None:
+            return importlib.import_module(self.module)  # type: ignore[return-value]
+        target = _load_entry_point(self.entry_point or "")
+        return target  # type: ignore[no-any-return]
 
 
-SCENES: tuple[SceneEntry, ...] = (
+#: the Python scenes, with what they offer a task (faces by id with outward normals)
+PYTHON_SCENES: tuple[SceneEntry, ...] = (
     SceneEntry("childproof_bottle", "primdsl.sim.scenes.cap_kit", ("childproof_cap", "cap", "bottle"),
-               "a child-proof medicine bottle: press and turn past the lugs, unscrew, lift the top off"),
+               "a child-proof medicine bottle: press and turn past the lugs, unscrew, lift the top off",
+               offer=SceneOffer({"1": (0.0, -1.0, 0.0), "2": (0.0, 1.0, 0.0), "3": (0.0, 0.0, 1.0)}, None, 2)),
     SceneEntry("towel_stack", "primdsl.sim.scenes.towel_kit", ("towel", "towels", "towel_picking"),
-               "a stack of folded towels on a table: open the top one at the back and lift it off"),
+               "a stack of folded towels on a table: open the top one at the back and lift it off",
+               offer=SceneOffer({"1": (0.0, 0.0, 1.0), "2": (0.0, 0.0, -1.0), "3": (-1.0, 0.0, 0.0)})),
 )
+#: for compatibility: the Python scenes
+SCENES = PYTHON_SCENES
+_kits: dict[str, Any] = {}  # data kits by file path (a file is read once per process)
+_loaded: dict[str, SceneEntry] = {}  # scene files loaded by path in this process, by name
+
+
+def load_spec(path: str | Path) -> "SceneSpec":
+    """A checked scene file; raises `SceneFileError` with every located error."""
+    from primdsl.sim.scenes.spec import load_scene_file
+
+    spec, diags = load_scene_file(path)
+    if spec is None:
+        from primdsl.source import Source
+
+        try:
+            src = Source(str(path), Path(path).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError):
+            src = None
+        raise SceneFileError(str(path), diags, src)
+    return spec
+
+
+def file_entry(path: str | Path, origin: str | None = None) -> SceneEntry:
+    """The entry of a scene file (raises `SceneFileError`)."""
+    from primdsl.sim.scenes.spec import offer_of
+
+    spec = load_spec(path)
+    e = SceneEntry(spec.name, None, (), spec.description, str(Path(path).resolve()), None,
+                   origin or f"file {path}", offer_of(spec))
+    return e
+
+
+def _shipped() -> list[SceneEntry]:
+    out = []
+    for p in sorted(DATA_DIR.glob("*.toml")):
+        try:
+            out.append(file_entry(p, f"primdsl (data: {p.name})"))
+        except SceneFileError:  # pragma: no cover - tests/sim/scenes checks the shipped files
+            continue
+    return out
+
+
+def _plugins() -> list[SceneEntry]:
+    from importlib.metadata import entry_points
+
+    return [SceneEntry(ep.name, None, (), "", None, ep.value, f"entry point {ep.value}")
+            for ep in entry_points(group=ENTRY_POINT_GROUP)]
+
+
+def _load_entry_point(value: str) -> Any:
+    from importlib.metadata import EntryPoint
+
+    return EntryPoint("scene", value, ENTRY_POINT_GROUP).load()
+
+
+def resolve_plugin(e: SceneEntry) -> SceneEntry:
+    """An entry point's entry with what it loads to: a scene file becomes a file entry; a
+    kit gives its description and offer (``FACES``, ``FINGERS`` attributes, optional)."""
+    if e.entry_point is None:
+        return e
+    target = _load_entry_point(e.entry_point)
+    if isinstance(target, (str, Path)):
+        f = file_entry(target, e.origin)
+        return SceneEntry(e.name, None, f.aliases, f.description, f.path, None, f"{e.origin} ({target})", f.offer)
+    faces = getattr(target, "FACES", None)
+    fingers = getattr(target, "FINGERS", None)
+    offer = SceneOffer({str(k): tuple(v) for k, v in faces.items()} if faces else None,
+                       tuple(fingers) if isinstance(fingers, (list, tuple)) else None,
+                       fingers if isinstance(fingers, int) else None)
+    return SceneEntry(e.name, None, tuple(getattr(target, "ALIASES", ())), (getattr(target, "__doc__", "") or "").strip()
+                      .split("\n")[0], None, e.entry_point, e.origin, offer)
+
+
+def entries(*, plugins: bool = True) -> list[SceneEntry]:
+    """Every scene: Python scenes, shipped scene files, then other packages' (not loaded)."""
+    out = list(PYTHON_SCENES) + _shipped()
+    if plugins:
+        seen = {e.name for e in out}
+        out += [e for e in _plugins() if e.name not in seen]
+    return out
 
 
 def names() -> list[str]:
     """Canonical scene names, in registry order."""
-    return [e.name for e in SCENES]
+    return [e.name for e in entries()]
 
 
-def find(name: str) -> SceneEntry | None:
-    """The entry for a scene name or alias (case-blind), or None."""
+def is_file(name: str) -> bool:
+    """Whether a scene reference names a file (it ends in .toml or has a path in it)."""
+    return name.strip().lower().endswith(".toml") or "/" in name or "\\" in name
+
+
+def find(name: str, base: str | Path | None = None) -> SceneEntry | None:
+    """The entry for a scene name or alias (case-blind), or for a scene file (relative to
+    `base`, a directory); None when there is no such scene. A scene file with errors
+    raises `SceneFileError`; a missing one is None."""
+    if is_file(name):
+        p = Path(name)
+        if not p.is_absolute() and base is not None:
+            p = Path(base) / p
+        if not p.is_file():
+            return None
+        e = file_entry(p)
+        _loaded[e.name] = e
+        return e
     key = name.strip().lower()
-    for e in SCENES:
-        if key == e.name or key in e.aliases:
-            return e
+    for e in entries():
+        if key == e.name.lower() or key in e.aliases:
+            return resolve_plugin(e)
+    if key in _loaded:
+        return _loaded[key]
     return None
 
 
 def kit(name: str) -> SceneKit:
-    """The kit module of a scene (imports it, and mujoco). KeyError for an unknown name."""
-    e = find(name)
+    """The kit of a scene (imports it, and mujoco). KeyError for an unknown name."""
+    e = _loaded.get(name) or find(name)
     if e is None:
         raise KeyError(f"unknown scene {name!r}; known: {', '.join(names())}")
-    return importlib.import_module(e.module)  # type: ignore[return-value]
+    return e.kit()
