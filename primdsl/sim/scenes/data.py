@@ -121,16 +121,16 @@ class DataScene:
                 d = self.bodies[b.name]
                 p, q = d["pos"], _quat(d["euler"])
                 if b.parent is None:
-                    parent, lp, lq = w, p, q
-                else:
+                    parent, wp, wq = w, p, q
+                else:  # pos and euler relative to the parent
                     pp, pq = world_pose[b.parent]
-                    parent, lp, lq = made[b.parent], _rotate(_conj(pq), p - pp), _mul(_conj(pq), q)
-                body = parent.add_body(name=b.name, pos=list(lp), quat=list(lq))
+                    parent, wp, wq = made[b.parent], pp + _rotate(pq, p), _mul(pq, q)
+                body = parent.add_body(name=b.name, pos=list(p), quat=list(q))
                 if b.free:
                     body.add_freejoint(name=f"{b.name}_free")
                 self._geom(ms, body, b, d)
                 made[b.name] = body
-                world_pose[b.name] = (p, q)
+                world_pose[b.name] = (wp, wq)
             if len(rest) == len(pending):  # pragma: no cover - the loader refuses unknown parents
                 raise ValueError(f"bodies with unknown parents: {[b.parent for b in rest]}")
             pending = rest
@@ -147,10 +147,14 @@ class DataScene:
             if d["range"] is not None:
                 kw.update(range=list(d["range"]), limited=mujoco.mjtLimited.mjLIMITED_TRUE)
             made[j.body].add_joint(**kw)
-        for m, pos in zip(sp.mjcf, self.mjcf_pos):
+        self._alias: dict[str, str] = {}  # a name the file uses -> the model's name
+        for k, (m, pos) in enumerate(zip(sp.mjcf, self.mjcf_pos)):
             child = mujoco.MjSpec.from_file(m.file) if m.file else mujoco.MjSpec.from_string(m.xml or "")
             frame = w.add_frame(pos=list(pos))
-            ms.attach(child, frame=frame, prefix=m.prefix)
+            inner = m.prefix or f"mjcf{k}_"  # MuJoCo warns (and writes a log file) on an empty prefix
+            ms.attach(child, frame=frame, prefix=inner)
+            for name in m.bodies + m.joints:
+                self._alias[name] = inner + name[len(m.prefix):]
         for cam in sp.cameras:
             pos = np.asarray(cam.pos, float)
             fwd = _unit(tuple(np.asarray(cam.look_at, float) - pos))
@@ -192,8 +196,9 @@ class DataScene:
         self._model, self._data = model, data
         self._geoms: dict[str, set[int]] = {}
         self._body: dict[str, int] = {}
+        alias = getattr(self, "_alias", {})
         for name in self.spec.body_names():
-            bid = model.body(name).id
+            bid = model.body(alias.get(name, name)).id
             self._body[name] = bid
             self._geoms[name] = {i for i in range(model.ngeom) if model.geom_bodyid[i] == bid}
         for f in self.spec.fingers:
@@ -207,7 +212,7 @@ class DataScene:
         self._quat0 = {n: self._quat_of(n).copy() for n in self._body}
         self._jadr = {}
         for name in self.spec.joint_names():
-            j = model.joint(name)
+            j = model.joint(alias.get(name, name))
             self._jadr[name] = (int(model.jnt_qposadr[j.id]), int(model.jnt_type[j.id]))
         self._mem: dict[int, list[float]] = {}  # node id -> [since (held) | ever flag]
         self._every = max(1, int(round(CHECK_PERIOD / model.opt.timestep)))
@@ -262,6 +267,9 @@ class DataScene:
         if m.fn == "position":
             return float(p["xyz".index(m.axis or "z")] - self.origin["xyz".index(m.axis or "z")])
         q, q0 = self._quat_of(m.name), self._quat0[m.name]
+        if m.fn == "tilt":
+            z, z0 = _rotate(q, np.array([0.0, 0.0, 1.0])), _rotate(q0, np.array([0.0, 0.0, 1.0]))
+            return math.acos(max(-1.0, min(1.0, float(np.dot(z, z0)))))
         dot = abs(float(np.dot(q, q0)))
         return 2.0 * math.acos(min(1.0, dot))
 
@@ -322,7 +330,7 @@ class DataScene:
 
 
 def _show(key: str, v: float) -> str:
-    if key.startswith("rotation"):
+    if key.startswith(("rotation", "tilt")):
         return f"{math.degrees(v):.1f} deg"
     return f"{1000 * v:.1f} mm"
 

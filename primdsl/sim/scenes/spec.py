@@ -15,7 +15,9 @@ mm"``) is drawn uniformly per trial from the trial's seed. Plain numbers (fricti
 be ranges too: ``"0.6..1.0"``.
 
 Predicates (``success``, ``[[failure]] when``) are a small language over the physics:
-measures ``rise(B)``, ``moved(B)``, ``rotation(B)``, ``position(B).x|y|z``, ``joint(J)``
+measures ``rise(B)``, ``moved(B)``, ``rotation(B)`` (any turn since the start), ``tilt(B)``
+(how far the body's z axis turned away from where it pointed at the start),
+``position(B).x|y|z``, ``joint(J)``
 compared with a quantity (``rise(box) > 20 mm``); ``contact(A, B)``; each optionally
 ``for D`` (true for the last D of the trial), ``ever(P)``, combined with ``not``, ``and``,
 ``or`` and parentheses. B is a body, a body of an included MJCF or a finger name.
@@ -41,7 +43,8 @@ SIDES = {"+x": (1.0, 0.0, 0.0), "-x": (-1.0, 0.0, 0.0), "+y": (0.0, 1.0, 0.0),
          "-y": (0.0, -1.0, 0.0), "+z": (0.0, 0.0, 1.0), "-z": (0.0, 0.0, -1.0)}
 JOINT_TYPES = ("hinge", "slide")
 #: measures of the predicate language: name -> dimension of the value
-MEASURES = {"rise": U.LENGTH, "moved": U.LENGTH, "rotation": U.ANGLE, "position": U.LENGTH, "joint": None}
+MEASURES = {"rise": U.LENGTH, "moved": U.LENGTH, "rotation": U.ANGLE, "tilt": U.ANGLE, "position": U.LENGTH,
+            "joint": None}
 COLORS = {"red": (0.8, 0.2, 0.2, 1), "green": (0.2, 0.65, 0.3, 1), "blue": (0.2, 0.4, 0.8, 1),
           "yellow": (0.9, 0.8, 0.2, 1), "orange": (0.9, 0.55, 0.2, 1), "white": (0.95, 0.95, 0.95, 1),
           "grey": (0.6, 0.6, 0.6, 1), "gray": (0.6, 0.6, 0.6, 1), "black": (0.1, 0.1, 0.1, 1),
