@@ -21,7 +21,8 @@ def configure(r: argparse.ArgumentParser) -> None:
     r.add_argument("file", metavar="FILE", help="a task file")
     r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
                    "or the name of a shipped profile (utah_mit)")
-    r.add_argument("--scene", metavar="NAME", help="the scene (default: the one the task file names)")
+    r.add_argument("--scene", metavar="NAME|FILE", help="the scene: a registered name or a scene file (.toml) "
+                   "(default: the one the task file names; `primdsl scene list`)")
     r.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
     r.add_argument("--trials", type=int, default=1, metavar="N", help="number of trials (default 1)")
     r.add_argument("--format", choices=("text", "json"), default="text")
@@ -38,6 +39,14 @@ def configure(r: argparse.ArgumentParser) -> None:
     r.add_argument("--fault-file", metavar="FILE", help="the fault profiles (default: the shipped faults.toml)")
     r.add_argument("--out", metavar="DIR", help="write per-trial results (JSON lines), the summary and plots here")
     r.add_argument("--no-progress", action="store_true", help="no progress bar, even on a terminal")
+    r.add_argument("--stills", nargs="?", const="", metavar="DIR",
+                   help="a PNG of the first trial at every action state and at the verdict, in DIR "
+                   "(default: OUT/stills with --out, else stills)")
+    r.add_argument("--video", metavar="FILE.mp4", help="an H.264 video of the first trial (needs primdsl[video])")
+    r.add_argument("--fps", type=float, default=30.0, metavar="N", help="video frames per second of sim time (default 30)")
+    r.add_argument("--size", default="640x480", metavar="WxH", help="picture size in pixels (default 640x480)")
+    r.add_argument("--camera", default="default", metavar="NAME",
+                   help="the camera of stills and video: 'default' (every scene) or one the scene declares")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -58,6 +67,11 @@ def run(args: argparse.Namespace) -> int:
     except FaultError as exc:
         print(f"primdsl run: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    capture, status = _capture(args)
+    if status != EXIT_OK:
+        return status
+    if capture is not None:
+        jobs = 1  # the first trial is recorded in this process
     if jobs > 1 and args.trials > 1:
         from primdsl.sim.sweep import prestart
 
@@ -84,16 +98,31 @@ def run(args: argparse.Namespace) -> int:
         bar.draw()
     from primdsl.sim.sweep import SweepError
 
+    if capture is not None:
+        from primdsl.sim.render import RenderError, check_gl
+
+        try:
+            check_gl()
+        except RenderError as exc:
+            print(f"primdsl run: {exc}", file=sys.stderr)
+            return EXIT_USAGE
     try:
         summary = run_trials(p, args.seed, n, on_trial=each,
                              record="first" if (args.plot or args.out) else "none",
                              wall_limit=args.wall_limit or WALL_LIMIT, view=args.view, trace=trace,
-                             jobs=jobs, faults=faults)
+                             jobs=jobs, faults=faults, capture=capture)
     except SweepError as exc:
         if bar is not None:
             bar.close()
         print(f"primdsl run: {exc}", file=sys.stderr)
         return EXIT_FAIL
+    except Exception as exc:
+        if type(exc).__name__ != "RenderError":
+            raise
+        if bar is not None:
+            bar.close()
+        print(f"primdsl run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     finally:
         if trace is not None:
             trace.close()
@@ -116,9 +145,49 @@ def run(args: argparse.Namespace) -> int:
             print(f"trace: {args.trace}")
         if args.out:
             print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, plots")
+        if summary.frames.get("stills") is not None:
+            st = summary.frames["stills"]
+            print(f"stills: {len(st)} PNGs in {capture.stills_dir}" if st else "stills: none")
+        if summary.frames.get("video"):
+            v = summary.frames["video"]
+            print(f"video: {v['path']} ({v['frames']} frames at {v['fps']:g} fps)")
     else:
         print(json.dumps(summary.to_dict(), indent=2))
     return EXIT_OK if summary.successes == summary.trials else EXIT_FAIL
+
+
+def _capture(args: argparse.Namespace) -> tuple[Any, int]:
+    """The `Capture` of --stills/--video (or None), and an exit status: a bad --size, a
+    missing [video] extra, no offscreen OpenGL are usage errors (before any trial)."""
+    if args.stills is None and not args.video:
+        return None, EXIT_OK
+    from pathlib import Path
+
+    from primdsl.sim.render import Capture, RenderError, prepare_gl, video_available
+
+    try:
+        w, h = (int(v) for v in args.size.lower().split("x"))
+        if w < 16 or h < 16 or w > 4096 or h > 4096:
+            raise ValueError
+    except ValueError:
+        print(f"primdsl run: --size must be WxH in pixels (16 to 4096), e.g. 640x480; got {args.size!r}", file=sys.stderr)
+        return None, EXIT_USAGE
+    if args.fps <= 0:
+        print("primdsl run: --fps must be above 0", file=sys.stderr)
+        return None, EXIT_USAGE
+    if args.video and not video_available():
+        from .common import missing_extra
+
+        return None, missing_extra("--video", "video", "imageio and imageio-ffmpeg")
+    try:
+        prepare_gl()
+    except RenderError as exc:
+        print(f"primdsl run: {exc}", file=sys.stderr)
+        return None, EXIT_USAGE
+    stills = None
+    if args.stills is not None:
+        stills = Path(args.stills) if args.stills else (Path(args.out) / "stills" if args.out else Path("stills"))
+    return Capture(stills, args.video, fps=args.fps, size=(w, h), camera=args.camera), EXIT_OK
 
 
 def _report_problem(p: Any, fmt: str) -> int:

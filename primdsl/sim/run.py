@@ -257,7 +257,8 @@ class _Recorder:
 
 def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: float = MAX_TIME,
               view: bool = False, trace: IO[str] | None = None, record: bool = False,
-              control_period: float = 0.001, faults: "FaultProfile | None" = None) -> TrialResult:
+              control_period: float = 0.001, faults: "FaultProfile | None" = None,
+              capture: Any = None) -> TrialResult:
     """Run trial `seed` of a runnable plan; see the module docstring. Never raises for
     what happens inside the trial. `faults`: a profile of `primdsl.sim.faults`, drawn
     for this seed and applied to the scene, the hand and the backend the program runs on."""
@@ -290,7 +291,14 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
 
             be = wrap(be, fd)  # the program senses (and slips) through the faults
         rec = _Recorder(k, scene, be, list(p.program.fingers), record)
-        result = run_program(p.program, be, on_tick=rec, wall_limit=wall_limit, max_time=max_time)
+        on_tick: Callable[[Any], None] = rec
+        if capture is not None:  # pictures of this trial (primdsl.sim.render.Capture)
+            capture.attach(be)
+
+            def on_tick(it: Any, _rec: Any = rec, _cap: Any = capture) -> None:
+                _rec(it)
+                _cap.tick(it)
+        result = run_program(p.program, be, on_tick=on_tick, wall_limit=wall_limit, max_time=max_time)
         fault = result.failure in ("simulation_unstable", "backend_fault")
         if not fault:
             try:
@@ -304,6 +312,8 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             from primdsl.sim.scene import Verdict
 
             verdict = Verdict(False, "verdict_error", {}, f"the verdict failed: {type(exc).__name__}: {exc}")
+        if capture is not None:
+            capture.finish(verdict)
         if verdict.failure in k.OVERRIDES:
             cls: str | None = verdict.failure
         elif not result.success:
@@ -328,6 +338,10 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             tr.lift_tests = log(p.program, rec.marks)
         return tr
     except Exception as exc:
+        if capture is not None:
+            capture.close()
+            if type(exc).__name__ == "RenderError":
+                raise
         tb = traceback.extract_tb(exc.__traceback__)[-1]
         return TrialResult(seed=seed, success=False, failure="harness_error",
                            sim_s=be.time() if be is not None else 0.0, wall_s=time.perf_counter() - t0,
@@ -346,6 +360,7 @@ class Summary:
     params: dict[str, Any] = field(default_factory=dict)  # the program's parameters, SI
     program: "Program | None" = None
     faults: str | None = None  # the fault profile's name (None: no faults)
+    frames: dict[str, Any] = field(default_factory=dict)  # the first trial's stills and video (`Capture.record`)
     jobs: int = 1  # processes the trials ran in
     elapsed: float = 0.0  # wall seconds of the whole sweep
 
@@ -393,21 +408,28 @@ class Summary:
             "faults": self.faults or "none", "jobs": self.jobs, "elapsed_s": round(self.elapsed, 3),
             "trials_per_s": round(n / self.elapsed, 4) if self.elapsed > 0 else None,
         }
+        if self.frames:
+            out.update(self.frames)
         if trials:
             out["results"] = [r.to_dict() for r in self.results]
         return out
 
 
 def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[int, TrialResult], None] | None = None,
-               record: str = "none", jobs: int = 1, faults: "FaultProfile | None" = None, **kw: Any) -> Summary:
+               record: str = "none", jobs: int = 1, faults: "FaultProfile | None" = None, capture: Any = None,
+               **kw: Any) -> Summary:
     """Trials ``seed .. seed + trials - 1`` of a runnable plan. `record`: 'none', 'first'
     (per tick series of the first trial, for plots) or 'all'. With ``jobs > 1`` the trials
     run in that many worker processes (`primdsl.sim.sweep`): the results are the same
     trial for trial, in seed order; `on_trial` is called as trials finish (in any order).
-    `faults`: a fault profile applied to every trial (`run_trial`)."""
+    `faults`: a fault profile applied to every trial (`run_trial`). `capture` (a
+    `primdsl.sim.render.Capture`) takes pictures of the first trial; the trials then run
+    in this process."""
     if p.problem is not None or p.scene is None or p.program is None:
         raise ValueError(f"the plan cannot run: {p.message}")
     t0 = time.perf_counter()
+    if capture is not None:
+        jobs = 1
     if jobs > 1 and trials > 1:
         from primdsl.sim.sweep import run_parallel
 
@@ -416,10 +438,11 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
         jobs = 1
         out = []
         for i in range(trials):
-            r = run_trial(p, seed + i, record=record == "all" or (record == "first" and i == 0), faults=faults, **kw)
+            r = run_trial(p, seed + i, record=record == "all" or (record == "first" and i == 0), faults=faults,
+                          capture=capture if i == 0 else None, **kw)
             out.append(r)
             if on_trial is not None:
                 on_trial(i, r)
     return Summary(p.task, p.hand, p.scene.name, seed, out, dict(p.program.params), p.program,
                    faults=faults.name if faults is not None else None, jobs=jobs,
-                   elapsed=time.perf_counter() - t0)
+                   elapsed=time.perf_counter() - t0, frames=capture.record() if capture is not None else {})
