@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "graph": ("primdsl.cli.graph", "the task's action-state graph as DOT, Mermaid or SVG"),
     "hand": ("primdsl.cli.hand", "hand profiles"),
     "run": ("primdsl.cli.run", "run the compiled task on a hand profile in a MuJoCo scene (trials, verdicts)"),
+    "scene": ("primdsl.cli.scene", "the scenes of `primdsl run`: list them, write a new scene file, check one"),
 }
 
 
