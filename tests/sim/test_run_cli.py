@@ -89,7 +89,8 @@ def test_scene_registry_names():
     assert scenes.find("Towel_Stack").name == "towel_stack"
     assert scenes.find("towel").name == "towel_stack"  # TowelScene.name
     assert scenes.find("nowhere") is None
-    assert scenes.names() == ["childproof_bottle", "towel_stack"]
+    assert scenes.names()[:2] == ["childproof_bottle", "towel_stack"]  # then the shipped scene files
+    assert {"sheet_on_table", "box_pinch_lift", "peg_in_hole"} <= set(scenes.names())
     for name in scenes.names():
         k = scenes.kit(name)
         assert k.NAME == name and callable(k.make_scene) and callable(k.judge)
