@@ -34,6 +34,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
+from primdsl.sim.render import RenderError, prepare_gl  # noqa: E402
+
+try:  # offscreen OpenGL for the pictures, chosen before mujoco is imported
+    prepare_gl()
+except RenderError:
+    pass
 from primdsl.sim.run import plan, run_trial, run_trials, wilson  # noqa: E402
 
 #: scene -> (task file, hand)

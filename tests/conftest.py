@@ -12,6 +12,14 @@ GOLDEN = ROOT / "tests" / "golden"
 SHARED_HANDS = ROOT.parent / "shared" / "hands"
 UPDATE = bool(os.environ.get("PRIMDSL_UPDATE_GOLDEN"))
 
+# offscreen OpenGL for the tests of stills and video: chosen before anything imports mujoco
+try:
+    from primdsl.sim.render import RenderError, prepare_gl
+
+    prepare_gl()
+except RenderError:  # no EGL or OSMesa here: those tests skip
+    pass
+
 
 def golden(path: Path, actual: str) -> None:
     """Compare `actual` with the golden file at `path` (PRIMDSL_UPDATE_GOLDEN=1 rewrites it)."""

@@ -89,8 +89,13 @@ class DataScene:
 
     # --- faults (primdsl.sim.faults): pose error of the fault bodies, friction of every body
     def apply_faults(self, pose: tuple[float, float, float], friction: float) -> dict[str, Any]:
+        """A fault profile's pose error shifts the fault bodies (a free body only in x and y:
+        shifted in z it would start inside its support, or drop onto it); its friction
+        factor scales every body's friction."""
+        frees = {b.name for b in self.spec.bodies if b.free}
         for name in self.spec.fault_bodies:
-            self.bodies[name]["pos"] = self.bodies[name]["pos"] + np.asarray(pose, float)
+            shift = np.asarray(pose, float) * (np.array([1.0, 1.0, 0.0]) if name in frees else 1.0)
+            self.bodies[name]["pos"] = self.bodies[name]["pos"] + shift
         for b in self.bodies.values():
             b["friction"] *= friction
         return {"pose": [round(v, 6) for v in pose], "friction_scale": round(friction, 6),
