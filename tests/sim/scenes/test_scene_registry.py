@@ -99,7 +99,8 @@ def test_a_bad_scene_file_stops_the_run_with_located_errors(tmp_path, capsys):
     rc = main(["run", str(TASKS / "pinch_lift.prim"), "--hand", YASKAWA, "--scene", str(bad)])
     err = capsys.readouterr().err
     assert rc == 2
-    assert f"{bad}:36:9: error[C005]: '40..120' has no unit" in err and "^" in err
+    line = bad.read_text(encoding="utf-8").splitlines().index('mass = "40..120"') + 1
+    assert f"{bad}:{line}:9: error[C005]: '40..120' has no unit" in err and "^" in err
     assert "trial" not in err.split("error[C005]")[0] and "Traceback" not in err
 
 
