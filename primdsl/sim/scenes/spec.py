@@ -624,7 +624,8 @@ class _Reader:
         spec.lights = tuple(x for x in (self._light(k, t) for k, t in self._array(data, "light")) if x)
         known = {"bodies": names, "fingers": sorted(fingers), "joints": spec.joint_names()}
         ve = data.get("verdict", {})
-        self._keys(ve, "verdict", ("verdict",))
+        if "verdict" in data:
+            self._keys(ve, "verdict", ("verdict",))
         if "success" in ve:
             spec.success = self._predicate(ve["success"], ("verdict", "success"), known)
         fails = []
