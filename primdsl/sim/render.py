@@ -125,6 +125,8 @@ class Capture:
         except Exception as exc:
             raise RenderError(f"cannot render offscreen (MUJOCO_GL={os.environ.get('MUJOCO_GL', '(unset)')}): "
                               f"{type(exc).__name__}: {exc}") from None
+        for flag in ("mjRND_SHADOW", "mjRND_REFLECTION", "mjRND_SKYBOX"):  # a sixth of the time under llvmpipe
+            self._renderer.scene.flags[getattr(mujoco.mjtRndFlag, flag)] = False
         if self.camera == "default":
             cam = mujoco.MjvCamera()
             origin = backend.origin

@@ -255,6 +255,13 @@ class _Recorder:
                 s["position"][f].append(self.be.position(f))
 
 
+def _both(first: Callable[[Any], None], second: Callable[[Any], None]) -> Callable[[Any], None]:
+    def hook(it: Any) -> None:
+        first(it)
+        second(it)
+    return hook
+
+
 def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: float = MAX_TIME,
               view: bool = False, trace: IO[str] | None = None, record: bool = False,
               control_period: float = 0.001, faults: "FaultProfile | None" = None,
@@ -294,10 +301,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
         on_tick: Callable[[Any], None] = rec
         if capture is not None:  # pictures of this trial (primdsl.sim.render.Capture)
             capture.attach(be)
-
-            def on_tick(it: Any, _rec: Any = rec, _cap: Any = capture) -> None:
-                _rec(it)
-                _cap.tick(it)
+            on_tick = _both(rec, capture.tick)
         result = run_program(p.program, be, on_tick=on_tick, wall_limit=wall_limit, max_time=max_time)
         fault = result.failure in ("simulation_unstable", "backend_fault")
         if not fault:

@@ -29,6 +29,7 @@ import numpy as np
 
 from primdsl.sim.hands import HandSpec
 from primdsl.sim.scene import SimFinger, SimHand, Verdict
+from primdsl.sim.scenes import predicates as Pr
 from primdsl.sim.scenes import spec as S
 
 #: simulated seconds between evaluations of the predicates that remember (for, ever)
@@ -224,7 +225,7 @@ class DataScene:
         self._count = 0
         self._preds = [p.tree for p in ([self.spec.success] if self.spec.success else [])] + \
                       [f.when.tree for f in self.spec.failures]
-        self._memo_nodes = [n for t in self._preds for n in S.walk(t) if isinstance(n, (S.Held, S.Ever))]
+        self._memo_nodes = [n for t in self._preds for n in Pr.walk(t) if isinstance(n, (Pr.Held, Pr.Ever))]
 
     def _pos(self, name: str) -> np.ndarray:
         b = self._body[name]
@@ -251,14 +252,14 @@ class DataScene:
 
     def _update(self, n: Any, t: float) -> None:
         v = self.evaluate(n.item, t)
-        m = self._mem.setdefault(id(n), [math.inf] if isinstance(n, S.Held) else [0.0])
-        if isinstance(n, S.Held):
+        m = self._mem.setdefault(id(n), [math.inf] if isinstance(n, Pr.Held) else [0.0])
+        if isinstance(n, Pr.Held):
             m[0] = min(m[0], t) if v else math.inf
         elif v:
             m[0] = 1.0
 
     # --- predicates
-    def measure(self, m: S.Measure) -> float:
+    def measure(self, m: Pr.Measure) -> float:
         """The value of a measure now (SI: m, rad)."""
         if m.fn == "joint":
             adr, _ = self._jadr[m.name]
@@ -289,31 +290,31 @@ class DataScene:
         return False
 
     def evaluate(self, n: Any, t: float | None = None) -> bool:
-        if isinstance(n, S.Compare):
+        if isinstance(n, Pr.Compare):
             v = self.measure(n.measure)
             return {"<": v < n.value, "<=": v <= n.value, ">": v > n.value, ">=": v >= n.value}[n.op]
-        if isinstance(n, S.Contact):
+        if isinstance(n, Pr.Contact):
             return self.contact(n.a, n.b)
-        if isinstance(n, S.Not):
+        if isinstance(n, Pr.Not):
             return not self.evaluate(n.item, t)
-        if isinstance(n, S.All):
+        if isinstance(n, Pr.All):
             return all(self.evaluate(x, t) for x in n.items)
-        if isinstance(n, S.AnyOf):
+        if isinstance(n, Pr.AnyOf):
             return any(self.evaluate(x, t) for x in n.items)
         now = float(self._data.time) if t is None else t
         m = self._mem.get(id(n))
-        if isinstance(n, S.Held):
+        if isinstance(n, Pr.Held):
             since = m[0] if m else math.inf
             return since <= now - n.duration + 1e-9
-        if isinstance(n, S.Ever):
+        if isinstance(n, Pr.Ever):
             return bool(m and m[0]) or self.evaluate(n.item, t)
         raise AssertionError(n)  # pragma: no cover
 
     def measures(self) -> dict[str, float]:
         out: dict[str, float] = {}
         for tree in self._preds:
-            for n in S.walk(tree):
-                if isinstance(n, S.Compare):
+            for n in Pr.walk(tree):
+                if isinstance(n, Pr.Compare):
                     m = n.measure
                     key = f"{m.fn}({m.name})" + (f".{m.axis}" if m.axis else "")
                     out[key] = self.measure(m)
@@ -388,7 +389,7 @@ class DataKit:
         return tuple(q.lo for q in self.spec.palm)  # type: ignore[return-value]
 
     def truth(self, scene: DataScene, backend: Any) -> dict[str, Any]:
-        return {f"rise({n})": scene.measure(S.Measure("rise", n)) for n in scene.spec.fault_bodies}
+        return {f"rise({n})": scene.measure(Pr.Measure("rise", n)) for n in scene.spec.fault_bodies}
 
     def judge(self, scene: DataScene, backend: Any, program: Any, result: Any, marks: list) -> Verdict:
         return scene.verdict(backend.model, backend.data)

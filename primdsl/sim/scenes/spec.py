@@ -14,7 +14,8 @@ to items without one) or an array of such strings; a range ``"40..80 g"`` (or ``
 mm"``) is drawn uniformly per trial from the trial's seed. Plain numbers (friction) may
 be ranges too: ``"0.6..1.0"``.
 
-Predicates (``success``, ``[[failure]] when``) are a small language over the physics:
+Predicates (``success``, ``[[failure]] when``; `primdsl.sim.scenes.predicates`) are a
+small language over the physics:
 measures ``rise(B)``, ``moved(B)``, ``rotation(B)`` (any turn since the start), ``tilt(B)``
 (how far the body's z axis turned away from where it pointed at the start),
 ``position(B).x|y|z``, ``joint(J)``
@@ -28,7 +29,7 @@ import math
 import re
 import tomllib
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -36,15 +37,13 @@ from primdsl import units as U
 from primdsl.diagnostics import Diagnostic, did_you_mean, error
 from primdsl.hands.load import _HEADER, _KEY, _split_key, _ValueScanner
 from primdsl.source import Source, Span
+from primdsl.sim.scenes.predicates import parse_predicate
 
 KeyPath = tuple[Any, ...]
 SHAPES = ("box", "cylinder", "capsule", "sphere", "mesh")
 SIDES = {"+x": (1.0, 0.0, 0.0), "-x": (-1.0, 0.0, 0.0), "+y": (0.0, 1.0, 0.0),
          "-y": (0.0, -1.0, 0.0), "+z": (0.0, 0.0, 1.0), "-z": (0.0, 0.0, -1.0)}
 JOINT_TYPES = ("hinge", "slide")
-#: measures of the predicate language: name -> dimension of the value
-MEASURES = {"rise": U.LENGTH, "moved": U.LENGTH, "rotation": U.ANGLE, "tilt": U.ANGLE, "position": U.LENGTH,
-            "joint": None}
 COLORS = {"red": (0.8, 0.2, 0.2, 1), "green": (0.2, 0.65, 0.3, 1), "blue": (0.2, 0.4, 0.8, 1),
           "yellow": (0.9, 0.8, 0.2, 1), "orange": (0.9, 0.55, 0.2, 1), "white": (0.95, 0.95, 0.95, 1),
           "grey": (0.6, 0.6, 0.6, 1), "gray": (0.6, 0.6, 0.6, 1), "black": (0.1, 0.1, 0.1, 1),
@@ -154,54 +153,6 @@ class LightSpec:
     pos: tuple[float, float, float]
     dir: tuple[float, float, float]
     diffuse: float = 0.7
-
-
-# ---------------------------------------------------------------------- predicates
-@dataclass(frozen=True)
-class Measure:
-    fn: str  # rise, moved, rotation, position, joint
-    name: str
-    axis: str | None = None
-    col: int = 0
-
-
-@dataclass(frozen=True)
-class Compare:
-    measure: Measure
-    op: str
-    value: float  # SI
-
-
-@dataclass(frozen=True)
-class Contact:
-    a: str
-    b: str
-
-
-@dataclass(frozen=True)
-class Not:
-    item: Any
-
-
-@dataclass(frozen=True)
-class All:
-    items: tuple[Any, ...]
-
-
-@dataclass(frozen=True)
-class AnyOf:
-    items: tuple[Any, ...]
-
-
-@dataclass(frozen=True)
-class Held:
-    item: Any
-    duration: float  # s
-
-
-@dataclass(frozen=True)
-class Ever:
-    item: Any
 
 
 @dataclass(frozen=True)
@@ -836,157 +787,6 @@ def _tname(v: Any) -> str:
 
 def _unit(dim: U.Dim) -> str:
     return U.DIMENSION_NAMES.get(dim, ("", "N*m"))[1] or ("N*m/rad" if dim == (1, 2, -2, -1) else "")
-
-
-# ---------------------------------------------------------------------- the predicate language
-_PRED_GRAMMAR = r"""
-?start: disj
-?disj: conj ("or" conj)*
-?conj: neg ("and" neg)*
-?neg: "not" neg -> not_
-    | held
-?held: primary
-     | primary "for" quantity -> held
-?primary: compare
-        | "contact" "(" NAME "," NAME ")" -> contact
-        | "ever" "(" disj ")" -> ever
-        | "(" disj ")"
-compare: measure CMP quantity
-measure: NAME "(" NAME ")" ("." NAME)?
-quantity: NUMBER UNIT?
-CMP: "<=" | ">=" | "<" | ">"
-NUMBER: /[-+]?(\d+(\.\d+)?|\.\d+)([eE][-+]?\d+)?/
-UNIT: /[A-Za-z][A-Za-z0-9*\/^]*/
-NAME: /[A-Za-z_][A-Za-z0-9_.]*/
-%ignore /\s+/
-"""
-_parser = None
-
-
-def _lark():
-    global _parser
-    if _parser is None:
-        from lark import Lark
-
-        _parser = Lark(_PRED_GRAMMAR, parser="lalr", propagate_positions=True, maybe_placeholders=False)
-    return _parser
-
-
-def parse_predicate(text: str, known: dict[str, list[str]]) -> tuple[Any, list[tuple[int, int, str, str]]]:
-    """(tree, problems): problems are (column in the text, length, code, message)."""
-    from lark import Token, Tree
-    from lark.exceptions import UnexpectedInput
-
-    try:
-        tree = _lark().parse(text)
-    except UnexpectedInput as exc:
-        col = max(getattr(exc, "column", 1) - 1, 0)
-        tok = getattr(exc, "token", None)
-        got = f"'{tok}'" if tok is not None and str(tok) else "the end"
-        return None, [(col, max(1, len(str(tok or " "))), "C008",
-                       f"cannot read the predicate at {got}: expected a measure such as rise(box) > 20 mm, "
-                       "contact(a, b), not, and, or, ever(...), 'for 0.5 s' or parentheses")]
-    problems: list[tuple[int, int, str, str]] = []
-    bodies = set(known.get("bodies", ())) | set(known.get("fingers", ()))
-    joints = set(known.get("joints", ()))
-
-    def name_ok(tok: Token, pool: set[str], what: str) -> None:
-        if str(tok) not in pool:
-            problems.append((tok.start_pos, len(tok), "C006",
-                             f"'{tok}' is not {what} of this scene{did_you_mean(str(tok), sorted(pool))}"))
-
-    def quantity(t: Tree, dim: U.Dim | None) -> float:
-        num = t.children[0]
-        unit = t.children[1] if len(t.children) > 1 else None
-        val = float(num)
-        if dim is None:
-            return val
-        if unit is None:
-            if dim != U.NONE:
-                problems.append((num.start_pos, len(num), "C005", f"'{num}' needs a unit: {U.describe(dim)}"))
-            return val
-        try:
-            u = U.parse_unit(str(unit))
-        except U.UnitError as exc:
-            problems.append((unit.start_pos, len(unit), "C005", str(exc)))
-            return val
-        if u.dim != dim:
-            problems.append((unit.start_pos, len(unit), "C005",
-                             f"'{num} {unit}' is {U.describe(u.dim)}; {U.describe(dim)} is expected here"))
-        return val * u.scale
-
-    def build(t: Any) -> Any:
-        d = t.data
-        if d == "disj":
-            return AnyOf(tuple(build(x) for x in t.children))
-        if d == "conj":
-            return All(tuple(build(x) for x in t.children))
-        if d == "not_":
-            return Not(build(t.children[0]))
-        if d == "held":
-            return Held(build(t.children[0]), quantity(t.children[1], U.TIME))
-        if d == "ever":
-            return Ever(build(t.children[0]))
-        if d == "contact":
-            a, b = t.children
-            name_ok(a, bodies, "a body or finger")
-            name_ok(b, bodies, "a body or finger")
-            return Contact(str(a), str(b))
-        if d == "compare":
-            m, op, q = t.children
-            fn, arg = m.children[0], m.children[1]
-            axis = m.children[2] if len(m.children) > 2 else None
-            dim: U.Dim | None = None
-            if str(fn) not in MEASURES:
-                problems.append((fn.start_pos, len(fn), "C008", f"unknown measure '{fn}'{did_you_mean(str(fn), MEASURES)}; "
-                                 f"measures: {', '.join(MEASURES)}"))
-            elif str(fn) == "joint":
-                name_ok(arg, joints, "a joint")
-                dim = None
-            else:
-                name_ok(arg, bodies, "a body or finger")
-                dim = MEASURES[str(fn)]
-            if str(fn) == "position":
-                if axis is None or str(axis) not in ("x", "y", "z"):
-                    problems.append((m.meta.end_pos - 1 if axis is None else axis.start_pos, 1, "C008",
-                                     "position(B) needs .x, .y or .z"))
-            elif axis is not None:
-                problems.append((axis.start_pos - 1, len(axis) + 1, "C008", f"{fn}(B) takes no .{axis}"))
-            val = quantity(q, dim) if dim is not None else _joint_value(q, problems)
-            return Compare(Measure(str(fn), str(arg), str(axis) if axis is not None else None, fn.start_pos), str(op), val)
-        raise AssertionError(d)  # pragma: no cover
-
-    out = build(tree)
-    return out, problems
-
-
-def _joint_value(q: Any, problems: list) -> float:
-    """A joint's value: an angle (hinge) or a length (slide); which it must be is checked
-    when the scene is built (the joint's type may come from MJCF)."""
-    num = q.children[0]
-    unit = q.children[1] if len(q.children) > 1 else None
-    if unit is None:
-        problems.append((num.start_pos, len(num), "C005", f"'{num}' needs a unit: an angle (deg) or a length (mm)"))
-        return float(num)
-    try:
-        u = U.parse_unit(str(unit))
-    except U.UnitError as exc:
-        problems.append((unit.start_pos, len(unit), "C005", str(exc)))
-        return float(num)
-    if u.dim not in (U.ANGLE, U.LENGTH):
-        problems.append((unit.start_pos, len(unit), "C005", f"a joint's value is an angle or a length, not {U.describe(u.dim)}"))
-    return float(num) * u.scale
-
-
-def walk(tree: Any):
-    """Every node of a predicate tree, depth first."""
-    yield tree
-    for attr in ("item",):
-        sub = getattr(tree, attr, None)
-        if sub is not None:
-            yield from walk(sub)
-    for sub in getattr(tree, "items", ()) or ():
-        yield from walk(sub)
 
 
 # ---------------------------------------------------------------------- fitting a task
