@@ -15,7 +15,7 @@ none of which edits a scene or the backend:
 * `apply_scene(scene_name, scene, d)` before the model is built: the object's pose error
   and friction change, through the scene's parameters (`SCENE_ADAPTERS`: the bottle's
   ``offset`` and ``friction``, the towel stack's ``dx``/``dz`` and ``friction``; the
-  stack has no y offset, its y error is not applied);
+  stack has no y offset, its y error is not applied; a data scene's own ``apply_faults``);
 * `apply_hand(hand, d)`: the fingertips' friction change (`SimHand` is rebuilt);
 * `FaultyBackend(backend, d)`, the backend the program runs on:
 
