@@ -158,7 +158,7 @@ def file_entry(path: str | Path, origin: str | None = None) -> SceneEntry:
     from primdsl.sim.scenes.spec import offer_of
 
     spec = load_spec(path)
-    e = SceneEntry(spec.name, None, (), spec.description, str(Path(path).resolve()), None,
+    e = SceneEntry(spec.name, None, spec.aliases, spec.description, str(Path(path).resolve()), None,
                    origin or f"file {path}", offer_of(spec))
     return e
 

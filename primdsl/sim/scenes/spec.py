@@ -175,6 +175,7 @@ class SceneSpec:
     name: str
     path: str
     description: str = ""
+    aliases: tuple[str, ...] = ()
     timestep: float = 0.001
     settle: float = 0.2
     sensor_noise: float = 0.01
@@ -288,7 +289,7 @@ class _Ctx:
 
 
 _KEYS: dict[str, tuple[str, ...]] = {
-    "": ("name", "description", "timestep", "settle", "sensor_noise", "frame", "palm", "body", "joint",
+    "": ("name", "aliases", "description", "timestep", "settle", "sensor_noise", "frame", "palm", "body", "joint",
          "mjcf", "face", "finger", "camera", "light", "verdict", "failure", "faults"),
     "verdict": ("success", "otherwise"),
     "frame": ("origin",),
@@ -532,6 +533,12 @@ class _Reader:
                 data = {**data, t: {}}
         name = self._name(data.get("name", "scene"), ("name",)) or "scene"
         spec = SceneSpec(name=name, path=c.path, description=str(data.get("description", "")))
+        if "aliases" in data:
+            al = data["aliases"]
+            if not isinstance(al, list) or not all(isinstance(x, str) and _NAME.match(x) for x in al):
+                c._err("C004", "'aliases' must be a list of names", ("aliases",))
+            else:
+                spec.aliases = tuple(x.lower() for x in al)
         if "timestep" in data:
             q = self._q(data["timestep"], ("timestep",), U.TIME, positive=True)
             spec.timestep = q.lo if q else spec.timestep

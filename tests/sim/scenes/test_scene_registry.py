@@ -23,7 +23,7 @@ def test_every_kind_of_scene_is_in_one_registry(capsys):
     by_name = {e.name: e for e in scenes.entries()}
     assert by_name["towel_stack"].module and by_name["childproof_bottle"].module
     assert by_name["box_pinch_lift"].path and by_name["box_pinch_lift"].origin.startswith("primdsl (data")
-    assert scenes.find("BOX_PINCH_LIFT").name == "box_pinch_lift"
+    assert scenes.find("BOX_PINCH_LIFT").name == "box_pinch_lift" == scenes.find("box").name  # an alias
     assert main(["scene", "list"]) == 0
     out = capsys.readouterr().out
     assert re.search(r"^towel_stack +primdsl \(Python\)$", out, re.M)
