@@ -2,8 +2,8 @@
 
 * ``list``: every scene of the registry (`primdsl.sim.scenes.entries`) with where it comes
   from (primdsl's Python scenes, the shipped scene files, other packages' entry points);
-* ``new NAME -o FILE``: a commented scene file (a box on a table, two fingers) that runs
-  as it is with `TEMPLATE_TASK`'s kind of task (the `pinch_lift` task);
+* ``new NAME -o FILE``: a commented scene file (`TEMPLATE`: a box on a table, two fingers
+  f1 and f2, faces 1-3) that runs as it is with ``tasks/pinch_lift.prim``;
 * ``check FILE``: every error of a scene file, ``file:line:col`` with the line and a caret;
   with ``--build`` the scene is also built in MuJoCo (a bad mesh or MJCF shows there).
 Importing this module is cheap (argparse only).
