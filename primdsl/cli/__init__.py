@@ -24,11 +24,13 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "compile": ("primdsl.cli.compile", "print the IR, the program or its p/f tables"),
     "schema": ("primdsl.cli.schema", "print the JSON Schema of the IR or of programs"),
     "dryrun": ("primdsl.cli.dryrun", "step the program with no physics, following a sensor story"),
+    "exec": ("primdsl.cli.exec", "run the program once on a registered backend (a real hand's driver)"),
     "report": ("primdsl.cli.report", "Table I, hand requirements and feasibility of a task"),
     "graph": ("primdsl.cli.graph", "the task's action-state graph as DOT, Mermaid or SVG"),
     "hand": ("primdsl.cli.hand", "hand profiles"),
     "run": ("primdsl.cli.run", "run the compiled task on a hand profile in a MuJoCo scene (trials, verdicts)"),
     "scene": ("primdsl.cli.scene", "the scenes of `primdsl run`: list them, write a new scene file, check one"),
+    "lsp": ("primdsl.cli.lsp", "serve the Language Server Protocol over stdio, for editors (needs primdsl[lsp])"),
 }
 
 
