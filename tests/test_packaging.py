@@ -6,6 +6,7 @@ directory outside the checkout, so a packaging slip fails CI.
 """
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import tomllib
@@ -34,7 +35,8 @@ def test_wheel_in_a_fresh_venv(tmp_path):
     import zipfile
 
     names = zipfile.ZipFile(wheel).namelist()
-    for needed in ("primdsl/grammar/primdsl.lark", "primdsl/stdlib/michelman.prim", "primdsl/hand_profiles/fig6_minimal.toml"):
+    for needed in ("primdsl/grammar/primdsl.lark", "primdsl/stdlib/michelman.prim", "primdsl/hand_profiles/fig6_minimal.toml",
+                   "primdsl/sim/scenes/data/box_pinch_lift.toml"):
         assert needed in names, f"{needed} is not in the wheel"
     env = tmp_path / "venv"
     venv.EnvBuilder(with_pip=True).create(env)
@@ -47,8 +49,10 @@ def test_wheel_in_a_fresh_venv(tmp_path):
     work.mkdir()
     primdsl = env / "bin" / "primdsl"
     towel, cap = TASKS / "towel_picking.prim", TASKS / "childproof_cap.prim"
-    for args in (["check", str(towel), str(cap)], ["report", str(towel), "--hand", "fig6_minimal"], ["dryrun", str(cap)]):
+    for args in (["check", str(towel), str(cap)], ["report", str(towel), "--hand", "fig6_minimal"], ["dryrun", str(cap)],
+                 ["scene", "list"]):
         r = subprocess.run([str(primdsl), *args], cwd=work, capture_output=True, text=True)
         assert r.returncode == 0, (args, r.stdout, r.stderr)
+    assert re.search(r"^box_pinch_lift +primdsl \(data: box_pinch_lift.toml\)$", r.stdout, re.M)  # shipped scene files
     r = subprocess.run([str(py), "-c", "import primdsl.syntax as s, pathlib; print(s.__file__)"], cwd=work, capture_output=True, text=True)
     assert str(ROOT) not in r.stdout, "the fresh venv imported the checkout, not the wheel"
