@@ -60,3 +60,17 @@ def test_the_scene_is_the_same_for_the_same_seed_and_changes_with_it():
     assert a.bodies["box"]["size"] == b.bodies["box"]["size"] != c.bodies["box"]["size"]
     lo, hi = 0.03, 0.045
     assert all(lo <= v <= hi for v in a.bodies["box"]["size"][:2])
+
+
+def test_trials_of_a_scene_file_in_worker_processes_are_the_same(tmp_path):
+    from primdsl.sim.run import run_trials
+
+    copy = tmp_path / "box.toml"  # a file scene, not a registered one: the workers read it too
+    copy.write_text((scenes.DATA_DIR / "box_pinch_lift.toml").read_text(encoding="utf-8"), encoding="utf-8")
+    p = plan(TASKS / "pinch_lift.prim", HANDS / "yaskawa_4f.toml", str(copy))
+    assert p.problem is None, p.message
+    one = run_trials(p, 5, 2, jobs=1)
+    two = run_trials(p, 5, 2, jobs=2)
+    assert two.jobs == 2
+    assert [(r.seed, r.success, r.sim_s, r.measures) for r in one.results] == \
+        [(r.seed, r.success, r.sim_s, r.measures) for r in two.results]
