@@ -20,9 +20,7 @@ command) costs nothing; the report path never imports mujoco, numpy or matplotli
 """
 from __future__ import annotations
 
-import sys
 from importlib import import_module
-from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 _WHERE = {
@@ -32,7 +30,7 @@ _WHERE = {
     "feasibility": "matching", "feasibility_all": "matching", "hand_mapping": "matching",
     "HandMapping": "matching", "resolve_hand": "matching",
     "report": "reports", "Report": "reports",
-    "task_graph": "task_graph",
+    "task_graph": "state_graph",
     # shared pieces from the layers below, re-exported
     "Graph": "primdsl.graphs.model", "Node": "primdsl.graphs.model", "Edge": "primdsl.graphs.model",
     "to_dot": "primdsl.graphs.text", "to_mermaid": "primdsl.graphs.text", "to_svg": "primdsl.graphs.svg",
@@ -49,7 +47,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..graphs import Edge, Graph, Node, to_dot, to_mermaid, to_svg
     from .model import Feasibility, FingerRequirement, HandRequirements, Reason
     from .reports import Report, report
-    from .task_graph import task_graph
+    from .state_graph import task_graph
     from .table import Row, TableOne, Use, constraint_states, table_one
 
 
@@ -64,19 +62,3 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_WHERE))
-
-
-class _Package(ModuleType):
-    """The package, whose name `task_graph` stays the function even after its module of the
-    same name is imported (the import system binds a submodule to its parent's attribute)."""
-
-    @property
-    def task_graph(self):  # noqa: D401 - the function, loaded on first use
-        return import_module(f"{__name__}.task_graph").task_graph
-
-    @task_graph.setter
-    def task_graph(self, value: Any) -> None:  # the import system's binding of the submodule
-        pass
-
-
-sys.modules[__name__].__class__ = _Package

@@ -91,7 +91,7 @@ def report(doc, hands: Iterable | Mapping = (), program=None) -> Report:
     paths, MJCF models or shipped profile names ("fig6_minimal"). The requirements come
     from the document's lowered `program` (default: the one loaded with it)."""
     from .matching import fit, resolve_hand, variants
-    from .task_graph import task_graph
+    from .state_graph import task_graph
     from .derivation import derive, fixed_sets, program_of
     from .table import table_one
 

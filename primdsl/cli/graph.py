@@ -19,7 +19,7 @@ def configure(g) -> None:
 
 
 def _task_graph(doc):
-    from primdsl.analysis.task_graph import task_graph
+    from primdsl.analysis.state_graph import task_graph
 
     return task_graph(doc)
 

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from primdsl import api
 from primdsl.analysis import derive, feasibility_all, fixed_sets, report, table_one
 from primdsl.analysis.derivation import LEVELS, violation
-from primdsl.analysis.task_graph import task_graph
+from primdsl.analysis.state_graph import task_graph
 from primdsl.graphs import to_dot, to_mermaid
 from primdsl.graphs import to_svg
 from primdsl.hands import load_profiles
