@@ -21,6 +21,10 @@ def configure(r: argparse.ArgumentParser) -> None:
     r.add_argument("file", metavar="FILE", help="a task file")
     r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
                    "or the name of a shipped profile (utah_mit)")
+    r.add_argument("--rig", action="store_true",
+                   help="simulate an MJCF hand (.xml) on the idealised rig instead of its own articulated bodies")
+    r.add_argument("--tip-sensors", action="store_true",
+                   help="give every fingertip without force sensing a 3-axis contact force sensor in simulation")
     r.add_argument("--scene", metavar="NAME", help="the scene (default: the one the task file names)")
     r.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
     r.add_argument("--trials", type=int, default=1, metavar="N", help="number of trials (default 1)")
@@ -62,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         from primdsl.sim.sweep import prestart
 
         prestart()  # the fork server imports mujoco while the plan is built here
-    p = plan(args.file, args.hand, args.scene)
+    p = plan(args.file, args.hand, args.scene, rig=args.rig, tip_sensors=args.tip_sensors)
     if p.problem is not None:
         return _report_problem(p, args.format)
     if p.diagnostics:
@@ -166,6 +170,19 @@ def summary_text(s: Any) -> str:
         f"  per trial: sim {s.mean('sim_s'):.2f} s, wall {s.mean('wall_s'):.3f} s; the episode "
         f"{s.mean('run_s'):.3f} s, of it mj_step {s.mean('physics_s'):.3f} s (ratio {s.overhead_ratio:.2f})",
     ]
+    sim = getattr(s, "simulated_hand", None) or {}
+    if sim.get("kind") == "articulated":
+        lines.append(f"  simulated hand: the articulated model {sim.get('model')} ({sim.get('joints')} finger joints, "
+                     "torque-controlled in task space)")
+    elif sim:
+        lines.append("  simulated hand: the idealised rig (fingertips on Cartesian slides under a box palm)")
+    if sim.get("added_sensors"):
+        lines.append("  added in simulation: " + ", ".join(sim["added_sensors"]))
+    unseen = [r for r in s.results if getattr(r, "unseen", None)]
+    if unseen:
+        worst = max((c for r in unseen for c in r.unseen), key=lambda c: c["max_force"])
+        lines.append(f"  contacts no sensor saw: in {len(unseen)} of {n} trials (largest {worst['max_force']:.2f} N "
+                     f"on {worst['body']})")
     if s.failures:
         parts = []
         for cls, c in s.failures.items():

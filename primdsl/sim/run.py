@@ -87,6 +87,10 @@ class Plan:
     diagnostics: list[Any] = field(default_factory=list)
     problem: str | None = None  # 'task', 'hand', 'infeasible', 'scene', 'program'
     message: str = ""
+    #: how the hand is simulated: articulated (an MJCF model's own bodies) or the rig;
+    #: `plan`'s keyword options (workers rebuild the plan with them)
+    options: dict[str, Any] = field(default_factory=dict)
+    simulated: dict[str, Any] = field(default_factory=dict)  # the JSON's "simulated_hand"
 
     @property
     def task(self) -> str:
@@ -97,12 +101,18 @@ class Plan:
         return self.mapping.hand if self.mapping is not None else Path(self.hand_path).stem
 
 
-def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None) -> Plan:
-    """Check, map, compile and find the scene; never imports mujoco (for a .toml hand)."""
+def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None, *,
+         rig: bool = False, tip_sensors: bool = False) -> Plan:
+    """Check, map, compile and find the scene; never imports mujoco (for a .toml hand).
+
+    An MJCF hand (``.xml``) is simulated as the model's own articulated bodies
+    (`primdsl.sim.articulated`) unless `rig`; `tip_sensors` adds a fingertip force
+    sensor to every finger that has none (the profile the analysis sees says so)."""
     from primdsl import api
+    from primdsl.sim.articulated.profile import is_model, sensor_finger_names, simulated_profile
 
     doc = api.load(task) if isinstance(task, (str, Path)) else task
-    p = Plan(str(doc.path), doc, str(hand))
+    p = Plan(str(doc.path), doc, str(hand), options={"rig": rig, "tip_sensors": tip_sensors})
     if not doc.ok:
         p.problem, p.message, p.diagnostics = "task", f"{doc.path} has errors", list(doc.errors)
         return p
@@ -111,6 +121,15 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     except Exception as exc:  # ProfileError, and OSError from MJCF import
         p.problem, p.message = "hand", str(exc)
         return p
+    articulated = is_model(hand) and not rig
+    sensed = sensor_finger_names(profile) if tip_sensors else []
+    if articulated or tip_sensors:
+        profile = simulated_profile(profile, tip_sensors=tip_sensors, arm=articulated)
+    p.options["articulated"] = articulated
+    p.simulated = {"kind": "articulated" if articulated else "rig",
+                   "model": str(hand) if articulated else None,
+                   "joints": sum(len(f.joints) for f in profile.fingers) if articulated else None,
+                   "added_sensors": [f"tip force sensor on {f}" for f in sensed]}
     p.mapping = hand_mapping(doc, profile)
     if not p.mapping.feasible:
         p.problem = "infeasible"
@@ -126,13 +145,16 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
 
         p.problem, p.message = "scene", f"unknown scene {name!r}; known: {', '.join(names())}"
         return p
-    program, diags = api.lower_document(doc, hand=str(hand))  # checked against the hand too
+    program, diags = api.lower_document(doc, hand=profile)  # checked against the hand too
     p.diagnostics = list(diags)
     if program is None:
         p.problem, p.message = "program", f"{doc.path} does not compile"
         return p
     p.program = program
     p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers))
+    if articulated:  # the added sensors as the mapping uses them
+        used = set((p.mapping.mapping or {}).values())
+        p.simulated["added_sensors"] = [x for x in p.simulated["added_sensors"] if x.rsplit(" ", 1)[-1] in used]
     return p
 
 
@@ -161,6 +183,7 @@ class TrialResult:
     lift_tests: list[dict[str, Any]] = field(default_factory=list)
     series: dict[str, Any] | None = None  # per tick readings, when recorded
     faults: dict[str, Any] | None = None  # what `--faults` injected (FaultDraw.record())
+    unseen: list[dict[str, Any]] | None = None  # articulated: contacts no sensor saw, by body
 
     def to_dict(self) -> dict[str, Any]:
         """Stable keys first: seed, success, failure, sim_s, wall_s."""
@@ -174,6 +197,7 @@ class TrialResult:
             **({"lift_tests": [{**e, "t": _num(e["t"]), "values": {k: _num(v) for k, v in e["values"].items()}}
                                for e in self.lift_tests]} if self.lift_tests else {}),
             **({"faults": self.faults} if self.faults is not None else {}),
+            **({"unseen_contacts": self.unseen} if self.unseen is not None else {}),
         }
 
 
@@ -256,8 +280,17 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
         if trace is not None:
             def hook(rec: dict, _out: IO[str] = trace, _seed: int = seed) -> None:
                 _out.write(json.dumps({"seed": _seed, **rec}) + "\n")
-        be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
-                           trace=hook, time_physics=True)
+        if p.options.get("articulated"):
+            from primdsl.sim.articulated.backend import ArticulatedBackend
+
+            joints = {f.name: f.joints for f in p.mapping.profile.fingers} if p.mapping else {}
+            be = ArticulatedBackend(scene, hand, p.hand_path, joints, seed, control_period=control_period,
+                                    view=view, realtime=view, trace=hook, time_physics=True,
+                                    tip_sensors=bool(p.options.get("tip_sensors")))
+        else:
+            be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
+                               trace=hook, time_physics=True)
+        unseen = getattr(be, "unseen_contacts", None)
         if fd is not None:
             from primdsl.sim.faults import wrap
 
@@ -295,6 +328,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             measures=dict(verdict.measures), values=dict(result.values),
             entered=dict(Counter(m.state for m in rec.marks)), marks=rec.marks, series=rec.series,
             faults=fd.record() if fd is not None else None,
+            unseen=unseen() if unseen is not None else None,
         )
         log = getattr(k, "lift_test_log", None)
         if log is not None:
@@ -321,6 +355,7 @@ class Summary:
     faults: str | None = None  # the fault profile's name (None: no faults)
     jobs: int = 1  # processes the trials ran in
     elapsed: float = 0.0  # wall seconds of the whole sweep
+    simulated_hand: dict[str, Any] = field(default_factory=dict)  # `Plan.simulated`
 
     @property
     def trials(self) -> int:
@@ -365,6 +400,7 @@ class Summary:
             "overhead_ratio": _num(self.overhead_ratio),
             "faults": self.faults or "none", "jobs": self.jobs, "elapsed_s": round(self.elapsed, 3),
             "trials_per_s": round(n / self.elapsed, 4) if self.elapsed > 0 else None,
+            "simulated_hand": self.simulated_hand,
         }
         if trials:
             out["results"] = [r.to_dict() for r in self.results]
@@ -395,4 +431,4 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
                 on_trial(i, r)
     return Summary(p.task, p.hand, p.scene.name, seed, out, dict(p.program.params), p.program,
                    faults=faults.name if faults is not None else None, jobs=jobs,
-                   elapsed=time.perf_counter() - t0)
+                   elapsed=time.perf_counter() - t0, simulated_hand=dict(p.simulated))

@@ -74,6 +74,7 @@ class WorkerSpec:
     trace_dir: str | None = None  # write trial seed's trace to trace_dir/<seed>.jsonl
     init: str | None = None  # "module:function" called first in every worker (tests, instrumentation)
     sys_path: tuple[str, ...] = ()
+    plan_options: dict[str, Any] = field(default_factory=dict)  # `Plan.options` (rig, tip_sensors)
 
 
 def _context() -> Any:
@@ -118,7 +119,7 @@ def _worker_main(conn: Connection, spec: WorkerSpec) -> None:  # pragma: no cove
         from primdsl.sim.run import plan, run_trial
 
         doc = api.loads(spec.task_text, spec.task_path) if spec.task_text is not None else api.load(spec.task_path)
-        p = plan(doc, spec.hand, spec.scene)
+        p = plan(doc, spec.hand, spec.scene, **{k: v for k, v in spec.plan_options.items() if k in ("rig", "tip_sensors")})
         if p.problem is not None:
             conn.send(("error", f"the worker cannot build the plan: {p.message}"))
             return
@@ -202,7 +203,8 @@ def run_parallel(p: "Plan", seed: int, trials: int, jobs: int, *,
     hard = hard_limit if hard_limit is not None else wall_limit + max(10.0, 0.5 * wall_limit)
     tdir = tempfile.mkdtemp(prefix="primdsl-trace-") if trace is not None else None
     spec = WorkerSpec(p.path, src.text if src is not None else None, p.hand_path,
-                      p.scene.name if p.scene else None, faults, dict(limits), tdir, init, tuple(sys.path))
+                      p.scene.name if p.scene else None, faults, dict(limits), tdir, init, tuple(sys.path),
+                      dict(p.options))
     ctx = _context()
     todo: deque[int] = deque(range(trials))
     results: list[TrialResult | None] = [None] * trials

@@ -1,0 +1,395 @@
+"""`ArticulatedBackend`: the `primdsl.backend.Backend` protocol on an MJCF hand model's own
+bodies, with task-space hybrid control per finger.
+
+The model is built by `primdsl.sim.articulated.model.build_articulated` (palm on the rig's
+gravity-compensated Cartesian arm, the mapped fingers' actuators replaced by torque
+motors, one control point per fingertip). Realisation rules, beyond `MujocoBackend`'s
+(ramps, dithers, HAND, noise, faults, the channel bookkeeping are the same code):
+
+* ``position(f)`` is the fingertip's control point (the centre of its end cap), task
+  frame; the contact is ``tip_radius`` farther out. ``force(f)`` is the fingertip's
+  contact sensor (added with ``tip_sensors``), or the model's own force sensor on a site
+  of the tip body, with the rig's seeded noise.
+* Every finger axis is a task-frame axis. Its position and motor actuators act on the
+  site transmission control point -> home: MuJoCo applies ``J^T f`` through the
+  fingertip Jacobian and integrates the damping implicitly.
+* **p axes**: operational-space position control: stiffness and damping are the
+  finger's effective mass along the axis (the diagonal of ``Lambda = (J M^-1 J^T)^-1``
+  over the finger's joints) times `ArticulatedGains.kp` and ``kd``; Lambda is refreshed
+  every `ArticulatedGains.dynamics_every` control periods (it changes with the
+  posture, slowly).
+* **f axes**: the commanded force plus feedback on the sensed force, ``f + kf (f - f_s)
+  + ki int (f - f_s)`` (the integral only while the tip senses contact, clamped to
+  `ArticulatedGains.integral_limit`), with `RigGains.tip_force_damping` kept.
+* **i axes**: the rig's impedance: stiffness K, damping max(D, force damping) about the
+  target, the reference force on the motor (the impedance mass is not realised).
+* **null space**: per mapped finger a posture torque ``M (kn (q_nom - q) - dn qdot)``
+  projected into the null space of its fingertip Jacobian (dynamically consistent:
+  ``(I - J^T Lambda J M^-1)``), refreshed with Lambda; with it the velocity-product
+  bias ``qfrc_bias - qfrc_gravcomp`` (gravity itself is compensated by MuJoCo, through
+  the joints' actuators: inside their torque limits).
+* **limits**: the model's joint ranges; every mapped joint's total actuator torque is
+  clamped by its ``actfrcrange`` (`model.DEFAULT_TORQUE_LIMIT` when the model gives none).
+* **unseen contacts**: every `ArticulatedGains.contact_every` periods the contacts of
+  hand geoms other than the sensed tips with anything outside the hand are counted:
+  `unseen` maps body -> (times seen, largest normal force N).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import mujoco
+import numpy as np
+
+from primdsl.backend import AXES, HAND, AxisCommand, FingerInfo
+from primdsl.sim.backend import _F, MujocoBackend, TraceHook
+from primdsl.sim.rig import RigGains
+from primdsl.sim.scene import Scene, SimHand
+
+from .model import ArticulatedLayout, build_articulated
+
+
+@dataclass(frozen=True)
+class ArticulatedGains:
+    """One gain set for every shipped task, at 1 ms and 2 ms control periods."""
+
+    kp: float = 4.0e4  # 1/s^2, p-axis stiffness per unit effective mass
+    kd: float = 400.0  # 1/s, p-axis damping per unit effective mass
+    force_p: float = 1.0  # f axes: proportional feedback on the sensed force
+    force_i: float = 80.0  # 1/s, f axes: integral feedback (in contact)
+    integral_limit: float = 3.0  # N
+    contact_force: float = 0.05  # N, sensed force above which a tip is in contact
+    null_kp: float = 100.0  # 1/s^2, null-space posture stiffness (mass-weighted)
+    null_kd: float = 20.0  # 1/s, null-space damping (mass-weighted)
+    min_mass: float = 0.01  # kg, floor of an axis's effective mass
+    max_mass: float = 0.5  # kg, ceiling (near a singular posture)
+    dynamics_every: int = 10  # control periods between two Lambda / null-space updates
+    contact_every: int = 10  # control periods between two unseen-contact scans
+    ik_iterations: int = 200
+
+
+class ArticulatedBackend(MujocoBackend):
+    """A `Backend` on an articulated MJCF hand in a MuJoCo scene (module docstring)."""
+
+    follows_ramps = True
+
+    def __init__(self, scene: Scene, hand: SimHand, model_path: str | Path,
+                 finger_joints: dict[str, tuple[str, ...]], seed: int, noise: float | None = None,
+                 control_period: float = 0.001, *, gains: RigGains = RigGains(),
+                 control: ArticulatedGains = ArticulatedGains(), tip_sensors: bool = False,
+                 view: bool = False, realtime: bool = False, trace: TraceHook | None = None,
+                 max_speed: float = 100.0, speed_check_every: int = 8, time_physics: bool = False) -> None:
+        self.scene, self.gains, self.ctl = scene, gains, control
+        self.hand = SimHand(hand.name, tuple(f for f in hand.fingers if f.used), hand.arm_axes, hand.palm_home)
+        self.control_period = float(control_period)
+        self.noise = float(noise if noise is not None else getattr(scene, "sensor_noise", 0.01))
+        self.trace = trace
+        self.park_offset = (0.0, 0.0, 0.0)
+        self.physics_wall = 0.0
+        self._time_physics = time_physics
+        self.max_speed, self._check_every = max_speed, max(1, speed_check_every)
+        self._rng = np.random.default_rng(seed)
+        self.origin = np.asarray(scene.nominal_frame(), dtype=float)
+        self.palm_home = np.asarray(scene.palm_home(), dtype=float)
+        spec = mujoco.MjSpec()
+        spec.modelname = f"{scene.name}_{hand.name}"
+        spec.compiler.degree = False
+        self.layout: ArticulatedLayout = build_articulated(
+            spec, self.hand, model_path, finger_joints, self.origin, tuple(self.palm_home), gains,
+            tip_sensors=tip_sensors)
+        scene.build(spec)
+        spec.option.timestep = scene.timestep
+        self.spec = spec
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        nsub = self.control_period / scene.timestep
+        if abs(nsub - round(nsub)) > 1e-9 or round(nsub) < 1:
+            raise ValueError(f"control period {control_period} s must be an integer multiple "
+                             f"of the scene's timestep {scene.timestep} s")
+        self._nsub = int(round(nsub))
+        self._setup_fingers()
+        self._reach_homes()
+        self._setup_channels()
+        self._setup_controller()
+        scene.bind(self.model, self.data)
+        self._last_time = float(self.data.time)
+        self.overridden: dict[str, int] = {}
+        self.ignored: dict[str, int] = {}
+        self.unseen: dict[str, list[float]] = {}
+        self.state: str | None = None
+        self._t0 = 0.0
+        self._now = 0.0
+        self._steps = 0
+        self._noise_block: list = []
+        self._noise_base = 0
+        self._viewer = self._open_viewer() if view else None
+        self._realtime = realtime
+        self._wall0 = 0.0
+
+    # ----------------------------------------------------------------- setup
+    def _setup_fingers(self) -> None:
+        m = self.model
+        lay = self.layout
+        self._site = {f.task: m.site(f.site).id for f in lay.fingers}
+        self._dofs = {f.task: np.array([m.jnt_dofadr[m.joint(j).id] for j in f.joints]) for f in lay.fingers}
+        self._qadr = {f.task: np.array([m.jnt_qposadr[m.joint(j).id] for j in f.joints]) for f in lay.fingers}
+        self._radius = {f.task: f.radius for f in lay.fingers}
+        self._hand_geoms = np.zeros(m.ngeom, dtype=bool)
+        hand_bodies = {m.body(b).id for b in lay.hand_bodies}
+        for g in range(m.ngeom):
+            if int(m.geom_bodyid[g]) in hand_bodies:
+                self._hand_geoms[g] = True
+        self._tip_mask = np.zeros(m.ngeom, dtype=bool)
+        for g in lay.tip_geoms.values():
+            self._tip_mask[m.geom(g).id] = True
+        self._body_of_hand = np.zeros(m.nbody, dtype=bool)
+        for b in hand_bodies | {m.body("palm").id}:
+            self._body_of_hand[b] = True
+
+    def _reach_homes(self) -> None:
+        """Inverse kinematics at build time: each mapped fingertip at its home (task frame),
+        from the nominal posture, damped least squares within the joint ranges; unused
+        joints parked (their own servos' targets)."""
+        m, d = self.model, self.data
+        for j, a in {**self.layout.nominal, **self.layout.park}.items():
+            d.qpos[m.jnt_qposadr[m.joint(j).id]] = a
+        for a in range(m.nu):  # the model's remaining servos hold the parked posture
+            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
+                jn = m.joint(int(m.actuator_trnid[a, 0])).name
+                if jn in self.layout.park and m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE:
+                    d.ctrl[a] = self.layout.park[jn]
+        jac = np.zeros((3, m.nv))
+        for f in self.hand.fingers:
+            site, dofs, qadr = self._site[f.name], self._dofs[f.name], self._qadr[f.name]
+            target = self.origin + self.palm_home + np.asarray(f.home, float)
+            jids = [m.joint(j).id for j in next(x for x in self.layout.fingers if x.task == f.name).joints]
+            lo = np.array([m.jnt_range[j, 0] for j in jids])
+            hi = np.array([m.jnt_range[j, 1] for j in jids])
+            q_nom = d.qpos[qadr].copy()
+            for _ in range(self.ctl.ik_iterations):
+                mujoco.mj_kinematics(m, d)
+                mujoco.mj_comPos(m, d)
+                err = target - d.site_xpos[site]
+                if float(np.linalg.norm(err)) < 1e-5:
+                    break
+                mujoco.mj_jacSite(m, d, jac, None, site)
+                j = jac[:, dofs]
+                # damped least squares, a pull toward the nominal posture in the null space
+                jj = j @ j.T + 1e-4 * np.eye(3)
+                dq = j.T @ np.linalg.solve(jj, err)
+                null = np.eye(len(dofs)) - j.T @ np.linalg.solve(jj, j)
+                dq += 0.05 * null @ (q_nom - d.qpos[qadr])
+                d.qpos[qadr] = np.clip(d.qpos[qadr] + dq, lo, hi)
+        for f in self.layout.fingers:
+            self.layout.nominal.update({j: float(d.qpos[m.jnt_qposadr[m.joint(j).id]]) for j in f.joints})
+        mujoco.mj_forward(m, d)
+
+    def _setup_controller(self) -> None:
+        m, d, c = self.model, self.data, self.ctl
+        lay = self.layout
+        self._fingers_list = [f.task for f in lay.fingers]
+        nf = len(self._fingers_list)
+        self._jac = np.zeros((3, m.nv))
+        self._M = np.zeros((m.nv, m.nv))
+        self._bias_act = {}
+        for f in lay.fingers:
+            self._bias_act[f.task] = np.array([m.actuator(f"bias_{j[len('hand/'):]}").id for j in f.joints])
+        b_ids = np.concatenate([self._bias_act[f] for f in self._fingers_list]) if nf else np.zeros(0, int)
+        self._b0 = int(b_ids.min()) if nf else 0
+        if nf and list(b_ids) != list(range(self._b0, self._b0 + len(b_ids))):
+            raise AssertionError("bias motors are not contiguous")
+        self._ctrl_bias = d.ctrl[self._b0:self._b0 + len(b_ids)]
+        self._all_dofs = np.concatenate([self._dofs[f] for f in self._fingers_list]) if nf else np.zeros(0, int)
+        self._q_nom = np.array([lay.nominal[j] for f in lay.fingers for j in f.joints])
+        self._all_qadr = np.concatenate([self._qadr[f] for f in self._fingers_list]) if nf else np.zeros(0, int)
+        # channel indices per finger (x, y, z)
+        self._ch_of = {f: [self._finger_ch[f][a] for a in AXES] for f in self._fingers_list}
+        self._fcmd = [0.0] * self._nc
+        self._fint = [0.0] * self._nc
+        self._fchan: list[int] = []  # channels in f mode
+        self._ch_axis = [0] * self._nc
+        self._ch_finger = [None] * self._nc
+        for f, chs in self._ch_of.items():
+            for k, i in enumerate(chs):
+                self._ch_axis[i] = k
+                self._ch_finger[i] = f
+        self._tick = 0
+        self._nfing = nf
+        self._sites = [self._site[f] for f in self._fingers_list]
+        self._J = np.zeros((3 * nf, m.nv))
+        self._jrows = [self._J[3 * k:3 * k + 3] for k in range(nf)]
+        self._X = np.zeros((3 * nf, m.nv))
+        self._v = np.zeros(m.nv)
+        self._tau0 = np.zeros(m.nv)
+        self._blk = np.arange(nf)
+        self._i3 = np.arange(3)
+        self._eye3 = np.eye(3)
+        self._arm_dofs = np.array([m.jnt_dofadr[m.joint(f"palm_{a}").id] for a in self.hand.arm_axes], dtype=int)
+        self._fch = [i for f in self._fingers_list for i in self._ch_of[f]]
+        self._f0 = self._fch[0] if self._fch else 0
+        if self._fch != list(range(self._f0, self._f0 + len(self._fch))):
+            raise AssertionError("finger channels are not contiguous")
+        self._update_dynamics()
+
+    # ------------------------------------------------------------- control
+    def _update_dynamics(self) -> None:
+        """Lambda per finger -> p-axis gains; the null-space posture torque and the
+        velocity-product bias -> the bias motors. All fingers at once: one Jacobian row
+        block per finger, M^-1 J^T and M x by MuJoCo (mj_solveM, mj_mulM), 3x3 blocks
+        inverted in one batch."""
+        m, d, c = self.model, self.data, self.ctl
+        J, X, nf = self._J, self._X, self._nfing
+        for k, site in enumerate(self._sites):
+            mujoco.mj_jacSite(m, d, self._jrows[k], None, site)
+        J[:, self._arm_dofs] = 0.0  # the arm is position-held: the fingers' own mass
+        mujoco.mj_solveM(m, d, X, J)  # rows of (M^-1 J^T)^T
+        A = (J @ X.T).tolist()
+        lams = []
+        diag = []
+        lo, hi = c.min_mass, c.max_mass
+        for k in range(nf):  # 3x3 inverses in plain floats (cheaper than numpy at this size)
+            r = 3 * k
+            a, b, cc = A[r][r:r + 3]
+            dd, e, f = A[r + 1][r:r + 3]
+            g, h, i = A[r + 2][r:r + 3]
+            a += 1e-6
+            e += 1e-6
+            i += 1e-6
+            co = (e * i - f * h, -(dd * i - f * g), dd * h - e * g)
+            det = a * co[0] + b * co[1] + cc * co[2]
+            inv = 1.0 / det if det > 1e-12 else 1e12
+            L = ((co[0] * inv, (cc * h - b * i) * inv, (b * f - cc * e) * inv),
+                 (co[1] * inv, (a * i - cc * g) * inv, (cc * dd - a * f) * inv),
+                 (co[2] * inv, (b * g - a * h) * inv, (a * e - b * dd) * inv))
+            lams.append(L)
+            for j in range(3):
+                x = L[j][j]
+                diag.append(lo if not x > lo else (hi if x > hi else x))
+        # null space: tau0 = M (kn (q_nom - q) - dn qdot) on the fingers' joints
+        v = self._v
+        v[self._all_dofs] = c.null_kp * (self._q_nom - d.qpos[self._all_qadr]) - c.null_kd * d.qvel[self._all_dofs]
+        tau0 = self._tau0
+        mujoco.mj_mulM(m, d, tau0, v)
+        tau0[self._arm_dofs] = 0.0
+        w = (X @ tau0).tolist()  # J M^-1 tau0
+        y = []
+        for k, L in enumerate(lams):  # Lambda J M^-1 tau0
+            w0, w1, w2 = w[3 * k:3 * k + 3]
+            y += [L[0][0] * w0 + L[0][1] * w1 + L[0][2] * w2, L[1][0] * w0 + L[1][1] * w1 + L[1][2] * w2,
+                  L[2][0] * w0 + L[2][1] * w1 + L[2][2] * w2]
+        tau = tau0 - J.T @ np.array(y)
+        dofs = self._all_dofs
+        self._ctrl_bias[:] = tau[dofs] + d.qfrc_bias[dofs] - d.qfrc_gravcomp[dofs]
+        kp0, kv0, f0 = self._kp0, self._kv0, self._f0
+        gkp, gkd = c.kp, c.kd
+        mode, a0, gain, bias, K, D = self._mode, self._a0, self._gain, self._bias, self._K, self._D
+        for k, x in enumerate(diag):
+            i = f0 + k
+            kp0[i] = kp = x * gkp
+            kv0[i] = kv = x * gkd
+            if mode[i] == 0:  # p axes: the gains follow the effective mass
+                a = a0 + i
+                gain[a, 0] = kp
+                bias[a, 1] = -kp
+                bias[a, 2] = -kv
+                K[i], D[i] = kp, kv
+        self.effective_mass = diag
+
+    def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
+        super()._apply(i, cmd, base)
+        if self._ch_finger[i] is None:
+            return
+        if cmd.mode == "f":
+            self._fcmd[i] = float(cmd.force)
+            if i not in self._fchan:
+                self._fint[i] = 0.0
+                self._fchan.append(i)
+        elif i in self._fchan:
+            self._fchan.remove(i)
+
+    def _force_feedback(self) -> None:
+        c = self.ctl
+        mot = self._ctrl_mot
+        lim = c.integral_limit
+        dt = self.control_period
+        cache: dict = {}
+        for i in self._fchan:
+            f = self._ch_finger[i]
+            fs = cache.get(f)
+            if fs is None:
+                fs = cache[f] = self.force(f)
+            s = fs[self._ch_axis[i]]
+            fc = self._fcmd[i]
+            e = fc - s
+            if abs(s) > c.contact_force:
+                v = self._fint[i] + c.force_i * e * dt
+                self._fint[i] = lim if v > lim else (-lim if v < -lim else v)
+            mot[i] = fc + c.force_p * e + self._fint[i]
+
+    def step(self) -> None:
+        if self._fchan:
+            self._force_feedback()
+        self._tick += 1
+        if not self._tick % self.ctl.dynamics_every:
+            self._update_dynamics()
+        super().step()
+        if not self._tick % self.ctl.contact_every:
+            self._scan_contacts()
+
+    def _scan_contacts(self) -> None:
+        d = self.data
+        n = d.ncon
+        if not n:
+            return
+        geom = d.contact.geom[:n]
+        hand = self._hand_geoms[geom]
+        one = hand[:, 0] ^ hand[:, 1]  # hand against something else
+        if not one.any():
+            return
+        tips = self._tip_mask[geom].any(axis=1)
+        hits = np.nonzero(one & ~tips)[0]
+        if not len(hits):
+            return
+        m = self.model
+        f6 = np.zeros(6)
+        for k in hits:
+            g = int(geom[k, 0] if hand[k, 0] else geom[k, 1])
+            mujoco.mj_contactForce(m, d, int(k), f6)
+            body = m.body(int(m.geom_bodyid[g])).name
+            rec = self.unseen.setdefault(body, [0, 0.0])
+            rec[0] += 1
+            rec[1] = max(rec[1], abs(float(f6[0])))
+
+    # ------------------------------------------------------------- protocol
+    def fingers(self) -> Sequence[FingerInfo]:
+        out = [FingerInfo(f.name, AXES, f.force_sensing and f.name in self._read_names(), f.max_force,
+                          tip_radius=self._radius[f.name]) for f in self.hand.fingers]
+        if self.hand.arm_axes:
+            out.append(FingerInfo(HAND, tuple(a for a in AXES if a in self.hand.arm_axes), False))
+        return out
+
+    def _read_names(self) -> set[str]:
+        return set(self.layout.tip_sensors)
+
+    def start(self) -> None:
+        mujoco.mj_forward(self.model, self.data)
+        self._update_dynamics()
+        super().start()
+
+    def position(self, finger: str):
+        if finger == HAND:
+            return super().position(finger)
+        s = self._site.get(finger)
+        if s is None:
+            raise ValueError(f"unknown finger {finger!r}")
+        x, y, z = self.data.site_xpos[s].tolist()
+        ox, oy, oz = self._origin3
+        return (x - ox, y - oy, z - oz)
+
+    def unseen_contacts(self) -> list[dict]:
+        """Contacts no sensor saw, by body: scans that found one, largest normal force."""
+        return [{"body": b, "scans": int(n), "max_force": round(f, 4)}
+                for b, (n, f) in sorted(self.unseen.items(), key=lambda kv: -kv[1][1])]

@@ -1,0 +1,384 @@
+"""An MJCF hand model put into a scene's MjSpec: the palm on a gravity-compensated arm,
+the mapped fingers driven as joint torques through task-space site actuators.
+
+`build_articulated(spec, hand, model_path, origin, palm_home, ...)` adds to `spec`, in
+this order (the backend relies on it):
+
+* the *arm*: a body ``palm`` (the arm's carriage) at ``origin + palm_home`` on one slide
+  joint ``palm_<axis>`` per arm axis, gravity-compensated, with the rig's position and
+  motor actuators (`primdsl.sim.rig.RigGains`): the same arm as the rig's;
+* the *hand*: the model's root body, attached to the carriage (names prefixed ``hand/``)
+  in the mount orientation `choose_mount` picks (fingers toward the task fingers' homes,
+  the mapped fingers' tips laid out as the homes are) and placed so that the mapped
+  fingertips' centroid at the nominal posture is the homes' centroid. Every hand body is
+  gravity-compensated with ``actuatorgravcomp``: the compensation counts against the
+  joints' torque limits (``actfrcrange``);
+* the model's actuators that drive a mapped finger's joints are deleted (replaced by the
+  torque motors below); the others (unused fingers, a wrist) stay the model's own and
+  hold the parked posture (`park_posture`). Joints one actuator drives together (a
+  tendon over two joints) are tied by an equality, so the simulated finger has the
+  model's actuated DOF;
+* per mapped finger: a *control point* site ``tip_<finger>`` at the centre of the
+  fingertip's end cap (`tip_point`), the tip geom given the rig's contact parameters,
+  a world site ``home_<finger>`` at its home (task axes), and per task axis a position
+  and a motor actuator on the site transmission tip -> home (the length is the tip's
+  displacement from home along the axis: the force acts at the fingertip through the
+  fingertip Jacobian, computed by MuJoCo); the channel actuators are laid out as the
+  rig's (position actuators first, then motors, palm channels first);
+* per hand joint of a mapped finger a motor ``bias_<joint>`` (the backend writes bias
+  compensation and null-space posture torques there);
+* with `tip_sensors`, per mapped finger a contact sensor on the tip geom
+  (``data="found force" reduce="netforce"``), as the rig's.
+
+Torque limits: each hand joint's ``actfrcrange`` is the model's actuator force range on
+it (through the gear or tendon coefficient), else `DEFAULT_TORQUE_LIMIT`.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from primdsl.sim.rig import AXIS_INDEX, Channel, RigGains, RigLayout, _contact_sensor, _slide
+from primdsl.sim.scene import SimHand
+
+PREFIX = "hand/"
+#: N m, a joint's torque limit when the model gives no actuator force range (the Allegro's
+#: motors stall at about 0.7 N m)
+DEFAULT_TORQUE_LIMIT = 0.7
+#: fraction of a one-sided joint range (from its lower end) of the nominal posture
+NOMINAL_FRACTION = 0.4
+#: fraction of a one-sided joint range of the parked (curled) posture of unused fingers
+PARK_FRACTION = 0.6
+_UNIT = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class FingerModel:
+    """A mapped finger in the built model."""
+
+    task: str  # task finger name
+    hand_finger: str  # the profile's (imported) finger name
+    joints: tuple[str, ...]  # model joint names (prefixed)
+    tip_body: str
+    tip_geom: str
+    site: str  # control point
+    radius: float  # m, the tip's end-cap radius
+    torque_limits: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class ArticulatedLayout(RigLayout):
+    """`RigLayout` plus what the articulated controller needs."""
+
+    model_path: str = ""
+    fingers: tuple[FingerModel, ...] = ()
+    mount_quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    hand_joints: tuple[str, ...] = ()  # every joint of the hand model (prefixed)
+    park: dict[str, float] = field(default_factory=dict)  # joint -> parked angle (unused joints)
+    nominal: dict[str, float] = field(default_factory=dict)  # joint -> nominal angle (mapped)
+    added_sensors: tuple[str, ...] = ()
+    own_sensors: dict[str, str] = field(default_factory=dict)  # finger -> a model sensor used
+    hand_bodies: tuple[str, ...] = ()
+    coupled: tuple[tuple[str, str], ...] = ()
+
+
+def _one_sided(lo: float, hi: float) -> bool:
+    return not (lo < 0.0 < hi and abs(lo + hi) < 0.3 * (hi - lo))
+
+
+def nominal_angle(lo: float, hi: float, fraction: float) -> float:
+    """0 for a joint whose range is about symmetric around 0 (a side joint), else
+    `fraction` of the range from its lower end (a flexion joint, bent a little)."""
+    return lo + fraction * (hi - lo) if _one_sided(lo, hi) else 0.0
+
+
+def _rotations() -> list[np.ndarray]:
+    out = []
+    for perm in itertools.permutations(range(3)):
+        for signs in itertools.product((1.0, -1.0), repeat=3):
+            r = np.zeros((3, 3))
+            for i, (p, s) in enumerate(zip(perm, signs)):
+                r[i, p] = s
+            if np.linalg.det(r) > 0:
+                out.append(r)
+    return out
+
+
+def _mat2quat(r: np.ndarray) -> list[float]:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, r.reshape(9).astype(float))
+    return q.tolist()
+
+
+def choose_mount(tips: np.ndarray, root: np.ndarray, homes: np.ndarray) -> np.ndarray:
+    """The axis-aligned rotation (one of 24) that lays the tips (model frame, nominal
+    posture) out as the homes are (relative to their centroids) and points the fingers
+    (root -> tip centroid) where the homes lie from the palm; least squares."""
+    tc, hc = tips.mean(axis=0), homes.mean(axis=0)
+    d_model = tc - root
+    d_model /= max(np.linalg.norm(d_model), 1e-9)
+    d_home = hc / max(np.linalg.norm(hc), 1e-9)
+    best, score = None, math.inf
+    for r in _rotations():
+        lay = float(((tips - tc) @ r.T - (homes - hc)).__pow__(2).sum())
+        point = 1.0 - float((r @ d_model) @ d_home)
+        s = lay + 0.01 * point
+        if s < score - 1e-12:
+            best, score = r, s
+    return best
+
+
+def tip_point(model: mujoco.MjModel, data: mujoco.MjData, geom: int, joint: int) -> tuple[np.ndarray, float]:
+    """World position of the centre of the tip geom's end cap (the end farthest from the
+    finger's last joint) and the cap's radius: for a sphere its centre; for a capsule the
+    centre of its outer end cap; else the geom's bounding box's outer face along the
+    axis that points away from the joint, moved back by the box's smaller half width."""
+    gx = data.geom_xpos[geom].copy()
+    gm = data.geom_xmat[geom].reshape(3, 3)
+    anchor = data.xanchor[joint].copy()
+    u = gx - anchor
+    u /= max(np.linalg.norm(u), 1e-9)
+    gtype = model.geom_type[geom]
+    size = model.geom_size[geom]
+    if gtype == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return gx, float(size[0])
+    if gtype == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        ax = gm[:, 2]
+        sign = 1.0 if ax @ u >= 0 else -1.0
+        return gx + sign * float(size[1]) * ax, float(size[0])
+    centre = model.geom_aabb[geom, :3]
+    half = model.geom_aabb[geom, 3:]
+    local = gm.T @ u
+    k = int(np.argmax(np.abs(local)))
+    sign = 1.0 if local[k] >= 0 else -1.0
+    r = float(min(half[j] for j in range(3) if j != k))
+    p_local = centre.copy()
+    p_local[k] += sign * (half[k] - r)
+    return gx + gm @ p_local, r
+
+
+def _joint_limit(child: mujoco.MjModel) -> dict[int, float]:
+    """Joint id -> torque limit from the model's actuators (force range x transmission)."""
+    out: dict[int, float] = {}
+    for a in range(child.nu):
+        if not child.actuator_forcelimited[a]:
+            continue
+        f = float(max(abs(child.actuator_forcerange[a, 0]), abs(child.actuator_forcerange[a, 1])))
+        g = abs(float(child.actuator_gear[a, 0])) or 1.0
+        trn, tid = int(child.actuator_trntype[a]), int(child.actuator_trnid[a, 0])
+        if trn == mujoco.mjtTrn.mjTRN_JOINT:
+            out[tid] = max(out.get(tid, 0.0), f * g)
+        elif trn == mujoco.mjtTrn.mjTRN_TENDON:
+            adr, num = child.tendon_adr[tid], child.tendon_num[tid]
+            for w in range(adr, adr + num):
+                if child.wrap_type[w] == mujoco.mjtWrap.mjWRAP_JOINT:
+                    j = int(child.wrap_objid[w])
+                    out[j] = max(out.get(j, 0.0), f * g * abs(float(child.wrap_prm[w])))
+    return out
+
+
+def _actuated_joints(child: mujoco.MjModel, a: int) -> list[int]:
+    trn, tid = int(child.actuator_trntype[a]), int(child.actuator_trnid[a, 0])
+    if trn == mujoco.mjtTrn.mjTRN_JOINT:
+        return [tid]
+    if trn == mujoco.mjtTrn.mjTRN_TENDON:
+        adr, num = child.tendon_adr[tid], child.tendon_num[tid]
+        return [int(child.wrap_objid[w]) for w in range(adr, adr + num) if child.wrap_type[w] == mujoco.mjtWrap.mjWRAP_JOINT]
+    return []
+
+
+def _leaf(child: mujoco.MjModel, body: int) -> int:
+    """Follow single children down from `body` to the finger's last body."""
+    while True:
+        kids = [b for b in range(child.nbody) if child.body_parentid[b] == body and b != body]
+        if len(kids) != 1:
+            return body
+        body = kids[0]
+
+
+def _collision_geoms(child: mujoco.MjModel, body: int) -> list[int]:
+    return [g for g in range(child.ngeom) if child.geom_bodyid[g] == body
+            and (child.geom_contype[g] or child.geom_conaffinity[g])]
+
+
+@dataclass(frozen=True)
+class _ModelFinger:
+    name: str
+    joints: tuple[int, ...]  # child joint ids
+    tip_body: int
+    tip_geom: int
+
+
+def _model_fingers(child: mujoco.MjModel, profile_fingers: dict[str, tuple[str, ...]]) -> dict[str, _ModelFinger]:
+    out = {}
+    for name, joints in profile_fingers.items():
+        ids = tuple(child.joint(j).id for j in joints)
+        last = child.jnt_bodyid[ids[-1]]
+        leaf = _leaf(child, int(last))
+        body = leaf
+        geoms = _collision_geoms(child, body)
+        while not geoms and body != last:
+            body = int(child.body_parentid[body])
+            geoms = _collision_geoms(child, body)
+        if not geoms:
+            raise ValueError(f"finger {name} of the hand model has no collision geom at its tip")
+        geom = max(geoms, key=lambda g: float(np.prod(child.geom_aabb[g, 3:])) + (1.0 if child.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE else 0.0))
+        out[name] = _ModelFinger(name, ids, body, geom)
+    return out
+
+
+def _spec_geom(child_spec: mujoco.MjSpec, child: mujoco.MjModel, geom: int):
+    """The spec's geom of compiled geom id `geom` (by name, else by its rank in its body)."""
+    name = child.geom(geom).name
+    if name:
+        return child_spec.geom(name)
+    body = int(child.geom_bodyid[geom])
+    rank = [g for g in range(child.ngeom) if child.geom_bodyid[g] == body].index(geom)
+    return child_spec.body(child.body(body).name).geoms[rank]
+
+
+def _set_posture(child: mujoco.MjModel, data: mujoco.MjData, angles: dict[int, float]) -> None:
+    data.qpos[:] = child.qpos0
+    for j, a in angles.items():
+        data.qpos[child.jnt_qposadr[j]] = a
+    mujoco.mj_kinematics(child, data)
+
+
+def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path,
+                      finger_joints: dict[str, tuple[str, ...]], origin: np.ndarray,
+                      palm_home: tuple[float, float, float], gains: RigGains = RigGains(), *,
+                      tip_sensors: bool = False) -> ArticulatedLayout:
+    """Add the arm, the hand model and the controller's actuators to `spec`; see the module
+    docstring. `hand` gives the mapped fingers (task name, hand finger, home);
+    `finger_joints` each profile finger's model joints (`primdsl.hands.import_mjcf`)."""
+    model_path = Path(model_path)
+    origin = np.asarray(origin, float)
+    used = [f for f in hand.fingers if f.used]
+    child_spec = mujoco.MjSpec.from_file(str(model_path))
+    child = child_spec.compile()
+    cdata = mujoco.MjData(child)
+    mf = _model_fingers(child, {f.hand_finger: finger_joints[f.hand_finger] for f in used})
+    limits = _joint_limit(child)
+    hinge = [j for j in range(child.njnt) if int(child.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))]
+    used_joints = {j for f in mf.values() for j in f.joints}
+    nominal = {j: nominal_angle(*child.jnt_range[j], NOMINAL_FRACTION) if child.jnt_limited[j] else 0.0 for j in hinge}
+    # the mount: tips at the nominal posture (model frame) against the homes (palm frame)
+    _set_posture(child, cdata, nominal)
+    tips, radii = {}, {}
+    for f in used:
+        m = mf[f.hand_finger]
+        tips[f.name], radii[f.name] = tip_point(child, cdata, m.tip_geom, m.joints[-1])
+    root = int(child.body_rootid[mf[used[0].hand_finger].tip_body])
+    root_pos = cdata.xpos[root].copy()
+    tp = np.array([tips[f.name] for f in used])
+    hp = np.array([f.home for f in used], dtype=float)
+    r = choose_mount(tp, root_pos, hp) if len(used) > 1 else np.eye(3)
+    # where the root goes (relative to the carriage): tip centroid onto the home centroid
+    shift = hp.mean(axis=0) - (tp @ r.T).mean(axis=0)
+
+    # the arm (the rig's), then the hand on it
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    palm_world = origin + np.asarray(palm_home, float)
+    carriage = spec.worldbody.add_body(name="palm", pos=palm_world.tolist(), gravcomp=1.0,
+                                       explicitinertial=True, mass=gains.palm_mass, inertia=[0.002] * 3)
+    channels: list[Channel] = []
+    for axis in hand.arm_axes:
+        joint = f"palm_{axis}"
+        _slide(carriage, joint, axis, travel=1.0, armature=0.0, limit=gains.default_palm_force_limit)
+        channels.append(Channel(joint, axis, None, gains.palm_kp, gains.palm_kv, gains.palm_force_damping, joint, False))
+
+    # the child: its actuators on mapped joints go; coupled joints of a mapped finger are tied
+    coupled: list[tuple[str, str]] = []
+    jname = {j: child.joint(j).name for j in range(child.njnt)}
+    for a in reversed(range(child.nu)):
+        js = _actuated_joints(child, a)
+        if used_joints & set(js):
+            if len(js) > 1:
+                coupled += [(jname[js[0]], jname[k]) for k in js[1:]]
+            name = child.actuator(a).name
+            child_spec.delete(child_spec.actuator(name) if name else child_spec.actuators[a])
+    for b in child_spec.bodies:
+        b.gravcomp = 1.0
+    for j in child_spec.joints:
+        cid = child.joint(j.name).id if j.name else None
+        j.actgravcomp = 1
+        if cid is not None and cid in used_joints:
+            lim = limits.get(cid, DEFAULT_TORQUE_LIMIT)
+            j.actfrcrange = [-lim, lim]
+            j.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    for a, b in coupled:
+        child_spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=a, name2=b, data=[0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0])
+    tip_geoms: dict[str, str] = {}
+    for f in used:
+        m = mf[f.hand_finger]
+        g = _spec_geom(child_spec, child, m.tip_geom)
+        if not g.name:
+            g.name = f"tip_{f.name}_geom"
+        g.priority = 1
+        g.solref = list(gains.tip_solref)
+        g.solimp = list(gains.tip_solimp) + [0.5, 2.0]
+        g.condim = 3
+        g.friction = [f.friction, 0.005, 0.0001]
+        tip_geoms[f.name] = PREFIX + g.name
+        # the control point, in the tip body's frame
+        bx, bm = cdata.xpos[m.tip_body], cdata.xmat[m.tip_body].reshape(3, 3)
+        local = bm.T @ (tips[f.name] - bx)
+        child_spec.body(child.body(m.tip_body).name).add_site(name=f"tip_{f.name}", pos=local.tolist(), size=[0.002, 0, 0],
+                                               rgba=[1, 0.2, 0.2, 1], group=4)
+    root_body = child_spec.body(child.body(root).name)
+    for opt in ("cone", "impratio", "integrator", "timestep"):  # the scene's options rule: no conflict
+        setattr(child_spec.option, opt, getattr(spec.option, opt))
+    frame = carriage.add_frame(pos=shift.tolist(), quat=_mat2quat(r))
+    frame.attach_body(root_body, PREFIX, "")
+
+    tip_sensors_d: dict[str, str] = {}
+    added: list[str] = []
+    for f in used:
+        home = palm_world + np.asarray(f.home, float)
+        spec.worldbody.add_site(name=f"home_{f.name}", pos=home.tolist(), size=[0.002, 0, 0], group=4)
+    finger_channels: list[Channel] = []
+    for f in used:
+        lim = f.max_force if f.max_force is not None else gains.default_tip_force_limit
+        for axis in ("x", "y", "z"):
+            finger_channels.append(Channel(f"tip_{f.name}_{axis}", axis, f.name, gains.tip_kp, gains.tip_kv,
+                                           gains.tip_force_damping, f"{PREFIX}tip_{f.name}", False))
+    channels += finger_channels
+    for ch in channels:  # position actuators, then motors (two contiguous ctrl blocks)
+        if ch.finger is None:
+            act = spec.add_actuator(name=f"{ch.joint}_p", target=ch.target, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        else:
+            act = spec.add_actuator(name=f"{ch.joint}_p", target=ch.target, trntype=mujoco.mjtTrn.mjTRN_SITE,
+                                    refsite=f"home_{ch.finger}", gear=list(_UNIT[AXIS_INDEX[ch.axis]]) + [0, 0, 0])
+        act.set_to_position(kp=ch.kp, kv=ch.kv)
+    for ch in channels:
+        if ch.finger is None:
+            act = spec.add_actuator(name=f"{ch.joint}_f", target=ch.target, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        else:
+            act = spec.add_actuator(name=f"{ch.joint}_f", target=ch.target, trntype=mujoco.mjtTrn.mjTRN_SITE,
+                                    refsite=f"home_{ch.finger}", gear=list(_UNIT[AXIS_INDEX[ch.axis]]) + [0, 0, 0])
+        act.set_to_motor()
+    fingers_out = []
+    for f in used:
+        m = mf[f.hand_finger]
+        for j in m.joints:
+            act = spec.add_actuator(name=f"bias_{jname[j]}", target=PREFIX + jname[j], trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            act.set_to_motor()
+        fingers_out.append(FingerModel(f.name, f.hand_finger, tuple(PREFIX + jname[j] for j in m.joints),
+                                       PREFIX + child.body(m.tip_body).name, tip_geoms[f.name], f"{PREFIX}tip_{f.name}",
+                                       radii[f.name], tuple(limits.get(j, DEFAULT_TORQUE_LIMIT) for j in m.joints)))
+        if tip_sensors:
+            tip_sensors_d[f.name] = _contact_sensor(spec, tip_geoms[f.name])
+            added.append(tip_sensors_d[f.name])
+    park = {PREFIX + jname[j]: nominal_angle(*child.jnt_range[j], PARK_FRACTION) if child.jnt_limited[j] else 0.0
+            for j in hinge if j not in used_joints}
+    return ArticulatedLayout(
+        palm_body="palm", channels=tuple(channels), tip_geoms=tip_geoms, tip_sensors=tip_sensors_d,
+        tip_bodies={f.task: f.tip_body for f in fingers_out}, model_path=str(model_path), fingers=tuple(fingers_out),
+        mount_quat=tuple(_mat2quat(r)), hand_joints=tuple(PREFIX + jname[j] for j in hinge), park=park,
+        nominal={PREFIX + jname[j]: nominal[j] for j in used_joints}, added_sensors=tuple(added),
+        hand_bodies=tuple(PREFIX + child.body(b).name for b in range(1, child.nbody)), coupled=tuple(coupled))
