@@ -312,7 +312,7 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
             j.actfrcrange = [-lim, lim]
             j.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
     for a, b in coupled:
-        child_spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=a, name2=b, data=[0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0])
+        child_spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=a, name2=b, data=[0, 1] + [0] * 10)
     tip_geoms: dict[str, str] = {}
     for f in used:
         m = mf[f.hand_finger]
