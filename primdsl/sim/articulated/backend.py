@@ -68,7 +68,7 @@ class ArticulatedGains:
     max_mass: float = 0.5  # kg, ceiling (near a singular posture)
     dynamics_every: int = 10  # control periods between two Lambda / null-space updates
     contact_every: int = 10  # control periods between two unseen-contact scans
-    ik_iterations: int = 200
+    ik_iterations: int = 400
 
 
 class ArticulatedBackend(MujocoBackend):
@@ -162,27 +162,40 @@ class ArticulatedBackend(MujocoBackend):
                 if jn in self.layout.park and m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE:
                     d.ctrl[a] = self.layout.park[jn]
         jac = np.zeros((3, m.nv))
+        jacr = np.zeros((3, m.nv))
         for f in self.hand.fingers:
             site, dofs, qadr = self._site[f.name], self._dofs[f.name], self._qadr[f.name]
+            fm = next(x for x in self.layout.fingers if x.task == f.name)
             target = self.origin + self.palm_home + np.asarray(f.home, float)
-            jids = [m.joint(j).id for j in next(x for x in self.layout.fingers if x.task == f.name).joints]
+            jids = [m.joint(j).id for j in fm.joints]
             lo = np.array([m.jnt_range[j, 0] for j in jids])
             hi = np.array([m.jnt_range[j, 1] for j in jids])
             q_nom = d.qpos[qadr].copy()
+            body = m.body(fm.tip_body).id
+            axis_local = np.asarray(fm.axis, float)
+            # a pad lies along its task axis: its axis has no component along the other two
+            across = [np.eye(3)[k] for k in range(3) if fm.pad_axis is not None and "xyz"[k] != fm.pad_axis]
             for _ in range(self.ctl.ik_iterations):
                 mujoco.mj_kinematics(m, d)
                 mujoco.mj_comPos(m, d)
-                err = target - d.site_xpos[site]
-                if float(np.linalg.norm(err)) < 1e-5:
+                err = [target - d.site_xpos[site]]
+                mujoco.mj_jacSite(m, d, jac, jacr, site)
+                rows = [jac[:, dofs]]
+                if across:
+                    a = d.xmat[body].reshape(3, 3) @ axis_local
+                    for e in across:
+                        err.append(np.array([-0.05 * float(a @ e)]))  # 50 mm per unit: a pad's length
+                        rows.append(0.05 * (np.cross(a, e) @ jacr[:, dofs])[None, :])
+                e_all = np.concatenate(err)
+                if float(np.linalg.norm(e_all)) < 1e-5:
                     break
-                mujoco.mj_jacSite(m, d, jac, None, site)
-                j = jac[:, dofs]
+                j = np.vstack(rows)
                 # damped least squares, a pull toward the nominal posture in the null space
-                jj = j @ j.T + 1e-4 * np.eye(3)
-                dq = j.T @ np.linalg.solve(jj, err)
+                jj = j @ j.T + 1e-4 * np.eye(len(e_all))
+                dq = j.T @ np.linalg.solve(jj, e_all)
                 null = np.eye(len(dofs)) - j.T @ np.linalg.solve(jj, j)
                 dq += 0.05 * null @ (q_nom - d.qpos[qadr])
-                d.qpos[qadr] = np.clip(d.qpos[qadr] + dq, lo, hi)
+                d.qpos[qadr] = np.clip(d.qpos[qadr] + 0.5 * dq, lo, hi)
         for f in self.layout.fingers:
             self.layout.nominal.update({j: float(d.qpos[m.jnt_qposadr[m.joint(j).id]]) for j in f.joints})
         mujoco.mj_forward(m, d)

@@ -54,6 +54,8 @@ DEFAULT_TORQUE_LIMIT = 0.7
 NOMINAL_FRACTION = 0.4
 #: fraction of a one-sided joint range of the parked (curled) posture of unused fingers
 PARK_FRACTION = 0.6
+#: a pad finger (a scene's capsule tip) is controlled at its tip geom's centre (else its end cap)
+PAD_CENTRE = False
 _UNIT = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
@@ -69,6 +71,8 @@ class FingerModel:
     site: str  # control point
     radius: float  # m, the tip's end-cap radius
     torque_limits: tuple[float, ...]
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)  # the tip's axis, tip body frame
+    pad_axis: str | None = None  # a pad finger: the task axis its tip's axis lies along
 
 
 @dataclass(frozen=True)
@@ -133,11 +137,17 @@ def choose_mount(tips: np.ndarray, root: np.ndarray, homes: np.ndarray) -> np.nd
     return best
 
 
-def tip_point(model: mujoco.MjModel, data: mujoco.MjData, geom: int, joint: int) -> tuple[np.ndarray, float]:
-    """World position of the centre of the tip geom's end cap (the end farthest from the
-    finger's last joint) and the cap's radius: for a sphere its centre; for a capsule the
-    centre of its outer end cap; else the geom's bounding box's outer face along the
-    axis that points away from the joint, moved back by the box's smaller half width."""
+def tip_point(model: mujoco.MjModel, data: mujoco.MjData, geom: int, joint: int,
+              pad: bool = False) -> tuple[np.ndarray, float, np.ndarray]:
+    """The control point of a fingertip (world), its radius and its axis (world unit
+    vector from the finger's last joint outward along the tip).
+
+    End contact (``pad`` False, a scene's sphere tips): the centre of the tip geom's end
+    cap, the end farthest from the finger's last joint: for a sphere its centre; for a
+    capsule the centre of its outer cap; else the geom's bounding box's outer face along
+    the axis that points away from the joint, moved back by the box's smaller half width.
+    Pad contact (``pad`` True, a scene's capsule pads touching with their side): the
+    geom's centre (a box's or mesh's bounding-box centre); the radius is the same."""
     gx = data.geom_xpos[geom].copy()
     gm = data.geom_xmat[geom].reshape(3, 3)
     anchor = data.xanchor[joint].copy()
@@ -146,11 +156,11 @@ def tip_point(model: mujoco.MjModel, data: mujoco.MjData, geom: int, joint: int)
     gtype = model.geom_type[geom]
     size = model.geom_size[geom]
     if gtype == mujoco.mjtGeom.mjGEOM_SPHERE:
-        return gx, float(size[0])
+        return gx, float(size[0]), u
     if gtype == mujoco.mjtGeom.mjGEOM_CAPSULE:
         ax = gm[:, 2]
         sign = 1.0 if ax @ u >= 0 else -1.0
-        return gx + sign * float(size[1]) * ax, float(size[0])
+        return (gx if pad else gx + sign * float(size[1]) * ax), float(size[0]), sign * ax
     centre = model.geom_aabb[geom, :3]
     half = model.geom_aabb[geom, 3:]
     local = gm.T @ u
@@ -158,8 +168,9 @@ def tip_point(model: mujoco.MjModel, data: mujoco.MjData, geom: int, joint: int)
     sign = 1.0 if local[k] >= 0 else -1.0
     r = float(min(half[j] for j in range(3) if j != k))
     p_local = centre.copy()
-    p_local[k] += sign * (half[k] - r)
-    return gx + gm @ p_local, r
+    if not pad:
+        p_local[k] += sign * (half[k] - r)
+    return gx + gm @ p_local, r, sign * gm[:, k]
 
 
 def _joint_limit(child: mujoco.MjModel) -> dict[int, float]:
@@ -269,10 +280,11 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
     nominal = {j: nominal_angle(*child.jnt_range[j], NOMINAL_FRACTION) if child.jnt_limited[j] else 0.0 for j in hinge}
     # the mount: tips at the nominal posture (model frame) against the homes (palm frame)
     _set_posture(child, cdata, nominal)
-    tips, radii = {}, {}
+    tips, radii, axes = {}, {}, {}
     for f in used:
         m = mf[f.hand_finger]
-        tips[f.name], radii[f.name] = tip_point(child, cdata, m.tip_geom, m.joints[-1])
+        tips[f.name], radii[f.name], axes[f.name] = tip_point(child, cdata, m.tip_geom, m.joints[-1],
+                                                              pad=PAD_CENTRE and f.tip == "capsule")
     root = int(child.body_rootid[mf[used[0].hand_finger].tip_body])
     root_pos = cdata.xpos[root].copy()
     tp = np.array([tips[f.name] for f in used])
@@ -370,7 +382,9 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
             act.set_to_motor()
         fingers_out.append(FingerModel(f.name, f.hand_finger, tuple(PREFIX + jname[j] for j in m.joints),
                                        PREFIX + child.body(m.tip_body).name, tip_geoms[f.name], f"{PREFIX}tip_{f.name}",
-                                       radii[f.name], tuple(limits.get(j, DEFAULT_TORQUE_LIMIT) for j in m.joints)))
+                                       radii[f.name], tuple(limits.get(j, DEFAULT_TORQUE_LIMIT) for j in m.joints),
+                                       tuple((cdata.xmat[m.tip_body].reshape(3, 3).T @ axes[f.name]).tolist()),
+                                       f.tip_axis if PAD_CENTRE and f.tip == "capsule" else None))
         if tip_sensors:
             tip_sensors_d[f.name] = _contact_sensor(spec, tip_geoms[f.name])
             added.append(tip_sensors_d[f.name])
