@@ -286,7 +286,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             joints = {f.name: f.joints for f in p.mapping.profile.fingers} if p.mapping else {}
             be = ArticulatedBackend(scene, hand, p.hand_path, joints, seed, control_period=control_period,
                                     view=view, realtime=view, trace=hook, time_physics=True,
-                                    tip_sensors=bool(p.options.get("tip_sensors")))
+                                    tip_sensors=bool(p.options.get("tip_sensors")), plane=p.program.plane)
         else:
             be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
                                trace=hook, time_physics=True)

@@ -36,6 +36,7 @@ motors, one control point per fingertip). Realisation rules, beyond `MujocoBacke
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,6 +70,9 @@ class ArticulatedGains:
     dynamics_every: int = 10  # control periods between two Lambda / null-space updates
     contact_every: int = 10  # control periods between two unseen-contact scans
     ik_iterations: int = 400
+    reach_samples: int = 3000  # joint configurations sampled per finger for its reach
+    reach_quantile: float = 0.1  # the reach box: these quantiles of the samples per axis
+    follow_speed: float = 0.3  # m/s, fastest the palm follows its fingers' targets
 
 
 class ArticulatedBackend(MujocoBackend):
@@ -80,6 +84,7 @@ class ArticulatedBackend(MujocoBackend):
                  finger_joints: dict[str, tuple[str, ...]], seed: int, noise: float | None = None,
                  control_period: float = 0.001, *, gains: RigGains = RigGains(),
                  control: ArticulatedGains = ArticulatedGains(), tip_sensors: bool = False,
+                 plane: str | None = None,
                  view: bool = False, realtime: bool = False, trace: TraceHook | None = None,
                  max_speed: float = 100.0, speed_check_every: int = 8, time_physics: bool = False) -> None:
         self.scene, self.gains, self.ctl = scene, gains, control
@@ -99,7 +104,9 @@ class ArticulatedBackend(MujocoBackend):
         spec.compiler.degree = False
         self.layout: ArticulatedLayout = build_articulated(
             spec, self.hand, model_path, finger_joints, self.origin, tuple(self.palm_home), gains,
-            tip_sensors=tip_sensors)
+            tip_sensors=tip_sensors, plane=plane)
+        self.hand = SimHand(self.hand.name, tuple(dataclasses.replace(f, home=self.layout.homes[f.name])
+                                                  for f in self.hand.fingers), self.hand.arm_axes, self.hand.palm_home)
         scene.build(spec)
         spec.option.timestep = scene.timestep
         self.spec = spec
@@ -113,7 +120,13 @@ class ArticulatedBackend(MujocoBackend):
         self._setup_fingers()
         self._reach_homes()
         self._setup_channels()
+        self._in_plane = tuple(a for a in AXES if self.layout.plane is None or a in self.layout.plane)
+        for f in self.hand.fingers:  # a planar task: the axis across the plane holds its home
+            for a in AXES:
+                if a not in self._in_plane:
+                    self._route.pop((f.name, a), None)
         self._setup_controller()
+        self._sample_workspace()
         scene.bind(self.model, self.data)
         self._last_time = float(self.data.time)
         self.overridden: dict[str, int] = {}
@@ -229,6 +242,10 @@ class ArticulatedBackend(MujocoBackend):
             for k, i in enumerate(chs):
                 self._ch_axis[i] = k
                 self._ch_finger[i] = f
+        self.follow = [0.0, 0.0, 0.0]
+        self._palm_axes_of = {i: AXES.index(a) for a, i in self._palm_axis_ch.items()}
+        self._palm_by_axis = [self._palm_axis_ch.get(a) for a in AXES]
+        self._palm_ch = []
         self._tick = 0
         self._nfing = nf
         self._sites = [self._site[f] for f in self._fingers_list]
@@ -311,9 +328,61 @@ class ArticulatedBackend(MujocoBackend):
                 K[i], D[i] = kp, kv
         self.effective_mass = diag
 
+    def _sample_workspace(self) -> None:
+        """Per mapped finger, fingertip positions over its joint ranges (relative to the
+        palm at home, task axes): the reach `follow` keeps each target inside."""
+        from .reach import sample_reach
+
+        m = self.model
+        rng = np.random.default_rng(12345)
+        self.reach = {}
+        lo_q, hi_q = {}, {}
+        for fm in self.layout.fingers:
+            pts = sample_reach(m, self.data, [m.joint(j).id for j in fm.joints], self._site[fm.task],
+                               self.ctl.reach_samples, rng)
+            pts -= self.origin + self.palm_home  # relative to the (virtual) palm at home
+            self.reach[fm.task] = pts
+            lo_q[fm.task] = np.quantile(pts, self.ctl.reach_quantile, axis=0)
+            hi_q[fm.task] = np.quantile(pts, 1.0 - self.ctl.reach_quantile, axis=0)
+        self._reach_lo = [lo_q[f].tolist() for f in self._fingers_list]
+        self._reach_hi = [hi_q[f].tolist() for f in self._fingers_list]
+        self._palm_ch = [(AXES.index(a), self._palm_axis_ch[a]) for a in self.hand.arm_axes]
+        self.follow = [0.0, 0.0, 0.0]
+
+    def _update_follow(self) -> None:
+        """The palm moves with fingers whose targets leave their reach: per arm axis the
+        offset that puts every p/i target inside its finger's reach box (the nearest to the
+        offset now; the middle of the conflict when no offset fits), rate limited."""
+        pos, base, mode = self._ctrl_pos, self._base, self._mode
+        step = self.ctl.follow_speed * self.control_period * self.ctl.dynamics_every
+        hp = self._hand_target
+        for k, pi in self._palm_ch:
+            lo, hi = -math.inf, math.inf
+            for n, f in enumerate(self._fingers_list):
+                i = self._ch_of[f][k]
+                if mode[i] == _F or (f, AXES[k]) not in self._route:
+                    continue
+                t = pos[i] + base[i] - hp[k]  # the target relative to the commanded palm
+                lo = max(lo, t - self._reach_hi[n][k])
+                hi = min(hi, t - self._reach_lo[n][k])
+            cur = self.follow[k]
+            if lo == -math.inf and hi == math.inf:
+                want = cur
+            elif lo <= hi:
+                want = min(max(cur, lo), hi)
+            else:
+                want = 0.5 * (lo + hi)
+            new = cur + max(-step, min(step, want - cur))
+            if new != cur:
+                self.follow[k] = new
+                a = self._a0 + pi
+                self._bias[a, 0] = self._K[pi] * new
+
     def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
         super()._apply(i, cmd, base)
         if self._ch_finger[i] is None:
+            a = self._a0 + i
+            self._bias[a, 0] = self._K[i] * self.follow[self._palm_axes_of[i]] if self._mode[i] != _F else 0.0
             return
         if cmd.mode == "f":
             self._fcmd[i] = float(cmd.force)
@@ -348,6 +417,8 @@ class ArticulatedBackend(MujocoBackend):
         self._tick += 1
         if not self._tick % self.ctl.dynamics_every:
             self._update_dynamics()
+            if self._palm_ch:
+                self._update_follow()
         super().step()
         if not self._tick % self.ctl.contact_every:
             self._scan_contacts()
@@ -378,7 +449,7 @@ class ArticulatedBackend(MujocoBackend):
 
     # ------------------------------------------------------------- protocol
     def fingers(self) -> Sequence[FingerInfo]:
-        out = [FingerInfo(f.name, AXES, f.force_sensing and f.name in self._read_names(), f.max_force,
+        out = [FingerInfo(f.name, self._in_plane, f.force_sensing and f.name in self._read_names(), f.max_force,
                           tip_radius=self._radius[f.name]) for f in self.hand.fingers]
         if self.hand.arm_axes:
             out.append(FingerInfo(HAND, tuple(a for a in AXES if a in self.hand.arm_axes), False))
@@ -392,9 +463,16 @@ class ArticulatedBackend(MujocoBackend):
         self._update_dynamics()
         super().start()
 
+    @property
+    def _hand_target(self) -> list[float]:
+        """The palm's commanded position (task frame), without the follow offset."""
+        return [self._ctrl_pos[i] + self._base[i] if i is not None else 0.0 for i in self._palm_by_axis]
+
     def position(self, finger: str):
         if finger == HAND:
-            return super().position(finger)
+            x, y, z = super().position(finger)
+            fx, fy, fz = self.follow
+            return (x - fx, y - fy, z - fz)
         s = self._site.get(finger)
         if s is None:
             raise ValueError(f"unknown finger {finger!r}")

@@ -89,6 +89,8 @@ class ArticulatedLayout(RigLayout):
     own_sensors: dict[str, str] = field(default_factory=dict)  # finger -> a model sensor used
     hand_bodies: tuple[str, ...] = ()
     coupled: tuple[tuple[str, str], ...] = ()
+    homes: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # task finger -> home used
+    plane: str | None = None  # the task's plane: the fingers are offered its axes only
 
 
 def _one_sided(lo: float, hi: float) -> bool:
@@ -263,7 +265,7 @@ def _set_posture(child: mujoco.MjModel, data: mujoco.MjData, angles: dict[int, f
 def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path,
                       finger_joints: dict[str, tuple[str, ...]], origin: np.ndarray,
                       palm_home: tuple[float, float, float], gains: RigGains = RigGains(), *,
-                      tip_sensors: bool = False) -> ArticulatedLayout:
+                      tip_sensors: bool = False, plane: str | None = None) -> ArticulatedLayout:
     """Add the arm, the hand model and the controller's actuators to `spec`; see the module
     docstring. `hand` gives the mapped fingers (task name, hand finger, home);
     `finger_joints` each profile finger's model joints (`primdsl.hands.import_mjcf`)."""
@@ -289,7 +291,17 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
     root_pos = cdata.xpos[root].copy()
     tp = np.array([tips[f.name] for f in used])
     hp = np.array([f.home for f in used], dtype=float)
-    r = choose_mount(tp, root_pos, hp) if len(used) > 1 else np.eye(3)
+    normal = next((k for k in range(3) if plane and "xyz"[k] not in plane), None) if plane and len(plane) == 2 else None
+    if normal is not None and len(used) > 1:
+        # a planar task: the fingers side by side across the plane, each with its whole
+        # flexion workspace in it; their homes across the plane are where the hand has them
+        hc = hp.mean(axis=0)
+        spread = np.array([hc + (k - (len(used) - 1) / 2) * 0.04 * np.eye(3)[normal] for k in range(len(used))])
+        r = choose_mount(tp, root_pos, spread)
+        nat = tp @ r.T
+        hp[:, normal] = hc[normal] + nat[:, normal] - nat[:, normal].mean()
+    else:
+        r = choose_mount(tp, root_pos, hp) if len(used) > 1 else np.eye(3)
     # where the root goes (relative to the carriage): tip centroid onto the home centroid
     shift = hp.mean(axis=0) - (tp @ r.T).mean(axis=0)
 
@@ -350,8 +362,8 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
 
     tip_sensors_d: dict[str, str] = {}
     added: list[str] = []
-    for f in used:
-        home = palm_world + np.asarray(f.home, float)
+    for f, h in zip(used, hp):
+        home = palm_world + h
         spec.worldbody.add_site(name=f"home_{f.name}", pos=home.tolist(), size=[0.002, 0, 0], group=4)
     finger_channels: list[Channel] = []
     for f in used:
@@ -395,4 +407,6 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         tip_bodies={f.task: f.tip_body for f in fingers_out}, model_path=str(model_path), fingers=tuple(fingers_out),
         mount_quat=tuple(_mat2quat(r)), hand_joints=tuple(PREFIX + jname[j] for j in hinge), park=park,
         nominal={PREFIX + jname[j]: nominal[j] for j in used_joints}, added_sensors=tuple(added),
-        hand_bodies=tuple(PREFIX + child.body(b).name for b in range(1, child.nbody)), coupled=tuple(coupled))
+        hand_bodies=tuple(PREFIX + child.body(b).name for b in range(1, child.nbody)), coupled=tuple(coupled),
+        homes={f.name: tuple(float(v) for v in h) for f, h in zip(used, hp)},
+        plane=plane if normal is not None else None)
