@@ -50,7 +50,7 @@ from primdsl.sim.backend import _F, MujocoBackend, TraceHook
 from primdsl.sim.rig import RigGains
 from primdsl.sim.scene import Scene, SimHand
 
-from .model import ArticulatedLayout, build_articulated
+from .model import PREFIX, ArticulatedLayout, build_articulated
 
 
 @dataclass(frozen=True)
@@ -169,11 +169,21 @@ class ArticulatedBackend(MujocoBackend):
         m, d = self.model, self.data
         for j, a in {**self.layout.nominal, **self.layout.park}.items():
             d.qpos[m.jnt_qposadr[m.joint(j).id]] = a
+        park = self.layout.park
         for a in range(m.nu):  # the model's remaining servos hold the parked posture
-            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
-                jn = m.joint(int(m.actuator_trnid[a, 0])).name
-                if jn in self.layout.park and m.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE:
-                    d.ctrl[a] = self.layout.park[jn]
+            if m.actuator_biastype[a] != mujoco.mjtBias.mjBIAS_AFFINE:
+                continue
+            trn, tid = int(m.actuator_trntype[a]), int(m.actuator_trnid[a, 0])
+            if trn == mujoco.mjtTrn.mjTRN_JOINT:
+                jn = m.joint(tid).name
+                if jn in park:
+                    d.ctrl[a] = park[jn]
+            elif trn == mujoco.mjtTrn.mjTRN_TENDON:  # a tendon over joints: its length there
+                adr, num = m.tendon_adr[tid], m.tendon_num[tid]
+                js = [(m.joint(int(m.wrap_objid[w])).name, float(m.wrap_prm[w])) for w in range(adr, adr + num)
+                      if m.wrap_type[w] == mujoco.mjtWrap.mjWRAP_JOINT]
+                if js and all(n in park for n, _ in js):
+                    d.ctrl[a] = sum(c * park[n] for n, c in js)
         jac = np.zeros((3, m.nv))
         jacr = np.zeros((3, m.nv))
         for f in self.hand.fingers:
@@ -183,7 +193,17 @@ class ArticulatedBackend(MujocoBackend):
             jids = [m.joint(j).id for j in fm.joints]
             lo = np.array([m.jnt_range[j, 0] for j in jids])
             hi = np.array([m.jnt_range[j, 1] for j in jids])
+            # coupled joints (one actuator over two joints, tied by an equality) move as one
+            follows = {b: a for a, b in self.layout.coupled}
+            names = list(fm.joints)
+            master = [names.index(PREFIX + follows[n[len(PREFIX):]]) if n[len(PREFIX):] in follows
+                      and PREFIX + follows[n[len(PREFIX):]] in names else k for k, n in enumerate(names)]
+            free = sorted(set(master))
+            red = np.zeros((len(names), len(free)))  # joint angles = red @ free variables
+            for k, mk in enumerate(master):
+                red[k, free.index(mk)] = 1.0
             q_nom = d.qpos[qadr].copy()
+            d.qpos[qadr] = red @ q_nom[free]
             body = m.body(fm.tip_body).id
             axis_local = np.asarray(fm.axis, float)
             # a pad lies along its task axis: its axis has no component along the other two
@@ -193,12 +213,12 @@ class ArticulatedBackend(MujocoBackend):
                 mujoco.mj_comPos(m, d)
                 err = [target - d.site_xpos[site]]
                 mujoco.mj_jacSite(m, d, jac, jacr, site)
-                rows = [jac[:, dofs]]
+                rows = [jac[:, dofs] @ red]
                 if across:
                     a = d.xmat[body].reshape(3, 3) @ axis_local
                     for e in across:
                         err.append(np.array([-0.05 * float(a @ e)]))  # 50 mm per unit: a pad's length
-                        rows.append(0.05 * (np.cross(a, e) @ jacr[:, dofs])[None, :])
+                        rows.append(0.05 * (np.cross(a, e) @ jacr[:, dofs] @ red)[None, :])
                 e_all = np.concatenate(err)
                 if float(np.linalg.norm(e_all)) < 1e-5:
                     break
@@ -206,9 +226,10 @@ class ArticulatedBackend(MujocoBackend):
                 # damped least squares, a pull toward the nominal posture in the null space
                 jj = j @ j.T + 1e-4 * np.eye(len(e_all))
                 dq = j.T @ np.linalg.solve(jj, e_all)
-                null = np.eye(len(dofs)) - j.T @ np.linalg.solve(jj, j)
-                dq += 0.05 * null @ (q_nom - d.qpos[qadr])
-                d.qpos[qadr] = np.clip(d.qpos[qadr] + 0.5 * dq, lo, hi)
+                null = np.eye(len(free)) - j.T @ np.linalg.solve(jj, j)
+                x = d.qpos[qadr][free]
+                dq += 0.05 * null @ (q_nom[free] - x)
+                d.qpos[qadr] = np.clip(red @ (x + 0.5 * dq), lo, hi)
         for f in self.layout.fingers:
             self.layout.nominal.update({j: float(d.qpos[m.jnt_qposadr[m.joint(j).id]]) for j in f.joints})
         mujoco.mj_forward(m, d)

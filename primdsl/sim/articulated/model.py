@@ -53,7 +53,7 @@ DEFAULT_TORQUE_LIMIT = 0.7
 #: fraction of a one-sided joint range (from its lower end) of the nominal posture
 NOMINAL_FRACTION = 0.4
 #: fraction of a one-sided joint range of the parked (curled) posture of unused fingers
-PARK_FRACTION = 0.6
+PARK_FRACTION = 0.9
 #: a pad finger (a scene's capsule tip) is controlled at its tip geom's centre (else its end cap)
 PAD_CENTRE = False
 _UNIT = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -245,6 +245,17 @@ def _model_fingers(child: mujoco.MjModel, profile_fingers: dict[str, tuple[str, 
     return out
 
 
+def _park_angle(child: mujoco.MjModel, j: int, finger: bool) -> float:
+    """Where an unused joint is held: a finger's joint curled (`PARK_FRACTION` of a
+    one-sided range, 0 for a side joint), any other joint (a wrist) at 0 within its range."""
+    if not child.jnt_limited[j]:
+        return 0.0
+    lo, hi = (float(v) for v in child.jnt_range[j])
+    if finger:
+        return nominal_angle(lo, hi, PARK_FRACTION)
+    return min(max(0.0, lo), hi)
+
+
 def _spec_geom(child_spec: mujoco.MjSpec, child: mujoco.MjModel, geom: int):
     """The spec's geom of compiled geom id `geom` (by name, else by its rank in its body)."""
     name = child.geom(geom).name
@@ -280,8 +291,10 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
     hinge = [j for j in range(child.njnt) if int(child.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))]
     used_joints = {j for f in mf.values() for j in f.joints}
     nominal = {j: nominal_angle(*child.jnt_range[j], NOMINAL_FRACTION) if child.jnt_limited[j] else 0.0 for j in hinge}
+    finger_of_profile = {child.joint(j).id for js in finger_joints.values() for j in js}
+    park_ids = {j: _park_angle(child, j, j in finger_of_profile) for j in hinge if j not in used_joints}
     # the mount: tips at the nominal posture (model frame) against the homes (palm frame)
-    _set_posture(child, cdata, nominal)
+    _set_posture(child, cdata, {**nominal, **park_ids})
     tips, radii, axes = {}, {}, {}
     for f in used:
         m = mf[f.hand_finger]
@@ -400,8 +413,7 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         if tip_sensors:
             tip_sensors_d[f.name] = _contact_sensor(spec, tip_geoms[f.name])
             added.append(tip_sensors_d[f.name])
-    park = {PREFIX + jname[j]: nominal_angle(*child.jnt_range[j], PARK_FRACTION) if child.jnt_limited[j] else 0.0
-            for j in hinge if j not in used_joints}
+    park = {PREFIX + jname[j]: a for j, a in park_ids.items()}
     return ArticulatedLayout(
         palm_body="palm", channels=tuple(channels), tip_geoms=tip_geoms, tip_sensors=tip_sensors_d,
         tip_bodies={f.task: f.tip_body for f in fingers_out}, model_path=str(model_path), fingers=tuple(fingers_out),
