@@ -1,0 +1,178 @@
+"""Articulated hands: the shipped MJCF models' own bodies under task-space hybrid control.
+
+Per shipped hand: a press that holds its force, a grasp that holds while the palm lifts,
+and one short trial of each task; `primdsl hand list`; the run's `simulated_hand`."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pytest
+
+from conftest import ROOT, TASKS
+from primdsl.backend import HAND, AxisCommand
+from primdsl.hands import import_mjcf
+from primdsl.sim.articulated.backend import ArticulatedBackend
+from primdsl.sim.scene import SimFinger, SimHand, Verdict
+from primdsl.sim.scenes.probe import ProbeScene
+
+pytestmark = pytest.mark.sim
+
+MODELS = ROOT / "hand_profiles" / "models"
+HANDS = {"allegro": MODELS / "wonik_allegro" / "right_hand.xml", "shadow": MODELS / "shadow_hand" / "right_hand.xml"}
+
+
+def joints(path):
+    return {f.name: f.joints for f in import_mjcf(path).fingers}
+
+
+def backend(scene, fingers, path, cp=0.001):
+    return ArticulatedBackend(scene, SimHand("h", fingers), path, joints(path), 0, control_period=cp,
+                              tip_sensors=True, time_physics=True)
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_a_press_holds_its_force(name):
+    path = HANDS[name]
+    scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
+    be = backend(scene, (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+                         SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06))), path)
+    be.start()
+    x0, y0, z0 = be.position("f1")
+    be.command("f1", "z", AxisCommand("p", position=z0, velocity=-0.02, goal=0.025))
+    for _ in range(1500):
+        be.step()
+        if be.force("f1")[2] < -0.2:
+            break
+    assert be.force("f1")[2] < -0.2, "the fingertip never touched the table"
+    be.command("f1", "z", AxisCommand("f", force=-2.5))
+    sensed = []
+    for _ in range(300):
+        be.step()
+        sensed.append(be.force("f1")[2])
+    after = np.array(sensed[30:])  # after 30 ms
+    assert abs(after.mean() + 2.5) < 0.05 * 2.5
+    assert np.abs(after + 2.5).max() < 0.15 * 2.5
+    assert abs(sensed[-1] + 2.5) < 0.03 * 2.5
+    x, y, _ = be.position("f1")
+    assert abs(x - x0) < 0.003 and abs(y - y0) < 0.008  # the p axes held while pressing
+    assert be.physics_wall > 0
+
+
+@dataclass
+class BoxScene:
+    """A 30 mm, 50 g box on a table; task origin at the box's top centre."""
+
+    timestep: float = 0.001
+    sensor_noise: float = 0.0
+    name: str = "box"
+
+    def build(self, spec):
+        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        spec.option.impratio = 10.0
+        w = spec.worldbody
+        w.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.2, 0.2, 0.02], pos=[0, 0, 0.1 - 0.03 - 0.02])
+        box = w.add_body(name="box", pos=[0, 0, 0.1 - 0.015])
+        box.add_freejoint()
+        box.add_geom(name="box", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.015] * 3, mass=0.05,
+                     friction=[1.0, 0.005, 0.0001])
+
+    def nominal_frame(self):
+        return np.array([0.0, 0.0, 0.1])
+
+    def palm_home(self):
+        return (0.0, 0.0, 0.06)
+
+    def bind(self, model, data):
+        self.body = model.body("box").id
+
+    def before_step(self, model, data):
+        pass
+
+    def after_step(self, model, data):
+        pass
+
+    def verdict(self, model, data):
+        return Verdict(True)
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_a_grasp_holds_while_lifting(name):
+    path = HANDS[name]
+    scene = BoxScene()
+    be = backend(scene, (SimFinger("F0", "ff", ("x", "y", "z"), (0.0, -0.03, -0.072)),
+                         SimFinger("F1", "mf", ("x", "y", "z"), (0.0, 0.03, -0.072))), path)
+    be.start()
+    z_box = float(be.data.xpos[scene.body][2])
+    be.command("F0", "y", AxisCommand("f", force=3.0))
+    be.command("F1", "y", AxisCommand("f", force=-3.0))
+    for _ in range(400):
+        be.step()
+    assert be.force("F0")[1] > 2.0 and be.force("F1")[1] < -2.0, "the grasp did not close"
+    hz = be.position(HAND)[2]
+    be.command(HAND, "z", AxisCommand("p", position=hz, velocity=0.05, goal=hz + 0.03))
+    for f in ("F0", "F1"):  # the fingers ride on the palm (as the interpreter sends them)
+        z = be.position(f)[2]
+        be.command(f, "z", AxisCommand("p", position=z, velocity=0.05, goal=z + 0.03))
+    for _ in range(900):
+        be.step()
+    rise = float(be.data.xpos[scene.body][2]) - z_box
+    # held: lifted, not dropped (the Allegro's capsules slip ~2 mm in 30; the Shadow's
+    # mesh pads creep ~12 mm, see docs/articulated.md)
+    assert rise > {"allegro": 0.025, "shadow": 0.015}[name], f"the box rose {rise * 1e3:.1f} mm"
+    for _ in range(300):  # and stays up
+        be.step()
+    assert float(be.data.xpos[scene.body][2]) - z_box > rise - 0.002
+    assert be.force("F0")[1] > 2.0 and be.force("F1")[1] < -2.0, "the grasp did not hold"
+
+
+def _plan(task, hand, **kw):
+    from primdsl.sim.run import plan
+
+    return plan(TASKS / task, hand, **kw)
+
+
+def test_no_force_sensing_is_refused_and_tip_sensors_are_reported():
+    p = _plan("childproof_cap.prim", HANDS["allegro"])
+    assert p.problem == "infeasible" and any("force sensor" in u for u in p.mapping.unmet)
+    p = _plan("childproof_cap.prim", HANDS["allegro"], tip_sensors=True)
+    assert p.problem is None
+    sim = p.simulated
+    assert sim["kind"] == "articulated" and sim["model"].endswith("right_hand.xml") and sim["joints"] == 16
+    assert sim["added_sensors"] == ["tip force sensor on ff", "tip force sensor on mf"]
+    rig = _plan("childproof_cap.prim", HANDS["allegro"], tip_sensors=True, rig=True)
+    assert rig.problem is None and rig.simulated["kind"] == "rig"
+
+
+@pytest.mark.parametrize("task,hand,limit,reached", [
+    ("childproof_cap.prim", "allegro", 0.6, "press_turn"),
+    ("childproof_cap.prim", "shadow", 0.6, "press_turn"),
+    ("towel_picking.prim", "allegro", 1.7, "B"),
+])
+def test_one_short_trial_of_each_task(task, hand, limit, reached):
+    from primdsl.sim.run import run_trial, run_trials
+
+    p = _plan(task, HANDS[hand], tip_sensors=True)
+    r = run_trial(p, 0, max_time=limit)
+    assert r.failure == "time_limit", r.detail  # ran until the limit: nothing broke
+    assert reached in r.entered, r.entered
+    assert isinstance(r.unseen, list)
+    s = run_trials(p, 0, 1, max_time=0.05)
+    d = s.to_dict()
+    assert d["simulated_hand"]["kind"] == "articulated"
+
+
+def test_hand_list_shows_the_shipped_models(cli):
+    code, out, _ = cli("hand", "list")
+    assert code == 0
+    assert "hand_profiles/models/wonik_allegro/right_hand.xml" in out and "BSD-2-Clause" in out
+    assert "hand_profiles/models/shadow_hand/right_hand.xml" in out and "Apache-2.0" in out
+    assert "allegro_v4" in out
+    import json
+
+    code, out, _ = cli("hand", "list", "--format", "json")
+    models = {m["model"]: m for m in json.loads(out)["models"]}
+    assert models["allegro_right"]["joints"] == 16 and models["right_shadow_hand"]["joints"] == 24
+    for m in models.values():
+        assert (ROOT / m["path"]).exists() and (ROOT / m["path"]).with_name("LICENSE").exists()
