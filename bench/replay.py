@@ -26,11 +26,19 @@ from primdsl.sim.run import Plan
 
 
 def backend(p: Plan, seed: int, time_physics: bool = False):
-    """A fresh MuJoCo backend of the plan's scene and hand (optionally timing mj_step)."""
+    """A fresh MuJoCo backend of the plan's scene and hand (optionally timing mj_step):
+    the rig's, or an articulated hand's when the plan simulates an MJCF model."""
     from primdsl.sim.backend import MujocoBackend
     from primdsl.sim.scenes import kit
 
     k = kit(p.scene.name)
+    if p.options.get("articulated"):
+        from primdsl.sim.articulated.backend import ArticulatedBackend
+
+        joints = {f.name: f.joints for f in p.mapping.profile.fingers}
+        return ArticulatedBackend(k.make_scene(seed), k.make_hand(p.spec), p.hand_path, joints, seed,
+                                  time_physics=time_physics, tip_sensors=bool(p.options.get("tip_sensors")),
+                                  plane=p.program.plane)
     return MujocoBackend(k.make_scene(seed), k.make_hand(p.spec), seed, time_physics=time_physics)
 
 

@@ -50,8 +50,12 @@ HANDS = {"childproof_cap": ["utah_mit"], "towel_picking": ["fig6_minimal", "yask
 PROFILES = ["none", "default"]
 
 
+#: the articulated Allegro of `sim_overhead_ratio_cap_articulated` (with its added tip sensors)
+ALLEGRO = "hand_profiles/models/wonik_allegro/right_hand.xml"
+
+
 def _hand(name: str) -> Path:
-    return ROOT / "hand_profiles" / f"{name}.toml"
+    return ROOT / name if name.endswith(".xml") else ROOT / "hand_profiles" / f"{name}.toml"
 
 
 def _load() -> list[float]:
@@ -126,10 +130,10 @@ def frontend(rounds: int) -> dict[str, Any]:
             "bytes": sum(len(t) for _, t in texts)}
 
 
-def sim_overhead(task: str, hand: str, seeds: list[int]) -> dict[str, Any]:
+def sim_overhead(task: str, hand: str, seeds: list[int], **plan_kw: Any) -> dict[str, Any]:
     from replay import overhead
 
-    p = plan(TASKS[task], _hand(hand))
+    p = plan(TASKS[task], _hand(hand), **plan_kw)
     if p.problem is not None:
         return {"error": p.message}
     ov = [overhead(p, s) for s in seeds]
@@ -235,10 +239,13 @@ def measure(quick: bool, trials: int | None, towel_trials: int | None, seed: int
     oc = sim_overhead("childproof_cap", "utah_mit", list(range(z["cap_seeds"])))
     say("controller overhead (towel)")
     ot = sim_overhead("towel_picking", "fig6_minimal", list(range(z["towel_seeds"]))) if z["towel_seeds"] else {}
+    say("controller overhead (cap, articulated Allegro)")
+    oa = sim_overhead("childproof_cap", ALLEGRO, list(range(z["cap_seeds"])), tip_sensors=True)
     say("2 jobs against 1")
     js = jobs_speedup(z["jobs_trials"], 1000, z["jobs_rounds"])
     out.update({"check_latency_ratio": cl["ratio"], "frontend_ratio": fe["ratio"],
                 "sim_overhead_ratio_towel": ot.get("ratio"), "sim_overhead_ratio_cap": oc.get("ratio"),
+                "sim_overhead_ratio_cap_articulated": oa.get("ratio"),
                 "jobs_speedup": js["ratio"], "success": {}})
     n_cap = trials or z["cap_trials"]
     n_towel = towel_trials or trials or z["towel_trials"]
@@ -253,6 +260,7 @@ def measure(quick: bool, trials: int | None, towel_trials: int | None, seed: int
                 out["success"].setdefault(task, {}).setdefault(hand, {})[prof] = cell
                 say(f"  {cell.get('successes')}/{cell.get('trials')} {cell.get('failures', cell.get('error'))}")
     out["details"] = {"check_latency": cl, "frontend": fe, "sim_overhead_cap": oc, "sim_overhead_towel": ot,
+                      "sim_overhead_cap_articulated": oa,
                       "jobs": js}
     out["machine"]["load_end"] = _load()
     out["wall_s"] = round(time.perf_counter() - t_start, 1)
@@ -286,6 +294,9 @@ def markdown(m: dict[str, Any]) -> str:
         f"childproof_cap on utah_mit, seeds {_seeds(oc)}: {_us(oc)} (in-run mj_step timer: {_r(oc.get('in_run_ratio'))}) |",
         f"| `sim_overhead_ratio_towel` | {_r(m['sim_overhead_ratio_towel'])} | the same, towel_picking on fig6_minimal, "
         f"seeds {_seeds(ot)}: {_us(ot)} (in-run: {_r(ot.get('in_run_ratio'))}) |",
+        f"| `sim_overhead_ratio_cap_articulated` | {_r(m.get('sim_overhead_ratio_cap_articulated'))} | the same, "
+        f"childproof_cap on the articulated Allegro ({ALLEGRO} --tip-sensors), seeds {_seeds(d.get('sim_overhead_cap_articulated', {}))}: "
+        f"{_us(d.get('sim_overhead_cap_articulated', {}))} |",
         f"| `jobs_speedup` | {m['jobs_speedup']:.2f} | {js['trials']} cap trials with 2 jobs / with 1, median of "
         f"{js['rounds']} pairs {js['pair_ratios']} (sweeps of {js['jobs2_s']} s and {js['jobs1_s']} s; best of each: "
         f"{js['best_of_ratio']:.2f}; same outcomes: {js['same_outcomes']}). A trial runs {js['concurrent_slowdown']:.2f}x "
@@ -339,7 +350,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=ROOT / "bench" / "results.json")
     a = ap.parse_args(argv)
     m = measure(a.quick, a.trials, a.towel_trials, a.seed)
-    a.out.write_text(markdown(m), encoding="utf-8")
+    text = markdown(m)
+    old = a.out.read_text(encoding="utf-8") if a.out.exists() else ""
+    if "<!-- articulated -->" in old and "<!-- /articulated -->" in old:  # bench/articulated.py's section stays
+        text = text.rstrip("\n") + "\n\n<!-- articulated -->" + old.split("<!-- articulated -->", 1)[1].split(
+            "<!-- /articulated -->", 1)[0] + "<!-- /articulated -->\n"
+    a.out.write_text(text, encoding="utf-8")
     a.json.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
     if a.format == "json":
         print(json.dumps(m, indent=2))
