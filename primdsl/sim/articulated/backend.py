@@ -59,8 +59,8 @@ class ArticulatedGains:
 
     kp: float = 4.0e4  # 1/s^2, p-axis stiffness per unit effective mass
     kd: float = 400.0  # 1/s, p-axis damping per unit effective mass
-    force_p: float = 1.0  # f axes: proportional feedback on the sensed force
-    force_i: float = 80.0  # 1/s, f axes: integral feedback (in contact)
+    force_p: float = 0.3  # f axes: proportional feedback on the sensed force
+    force_i: float = 100.0  # 1/s, f axes: integral feedback (in contact)
     integral_limit: float = 3.0  # N
     contact_force: float = 0.05  # N, sensed force above which a tip is in contact
     null_kp: float = 100.0  # 1/s^2, null-space posture stiffness (mass-weighted)

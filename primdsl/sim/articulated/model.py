@@ -54,6 +54,9 @@ DEFAULT_TORQUE_LIMIT = 0.7
 NOMINAL_FRACTION = 0.4
 #: fraction of a one-sided joint range of the parked (curled) posture of unused fingers
 PARK_FRACTION = 0.9
+#: fraction of the model's joint damping the controller cancels on the mapped fingers'
+#: joints (a velocity feedback in C): a heavily damped finger presses slowly otherwise
+DAMPING_COMPENSATION = 0.8
 #: a pad finger (a scene's capsule tip) is controlled at its tip geom's centre (else its end cap)
 PAD_CENTRE = False
 _UNIT = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -413,6 +416,13 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         if tip_sensors:
             tip_sensors_d[f.name] = _contact_sensor(spec, tip_geoms[f.name])
             added.append(tip_sensors_d[f.name])
+    for f in used:  # the model's joint damping, compensated in part (a force on the velocity)
+        for j in mf[f.hand_finger].joints:
+            damping = float(child.dof_damping[child.jnt_dofadr[j]])
+            if damping > 0 and DAMPING_COMPENSATION > 0:
+                act = spec.add_actuator(name=f"damp_{jname[j]}", target=PREFIX + jname[j],
+                                        trntype=mujoco.mjtTrn.mjTRN_JOINT)
+                act.set_to_velocity(kv=-DAMPING_COMPENSATION * damping)  # ctrl 0: + c D qdot
     park = {PREFIX + jname[j]: a for j, a in park_ids.items()}
     return ArticulatedLayout(
         palm_body="palm", channels=tuple(channels), tip_geoms=tip_geoms, tip_sensors=tip_sensors_d,
