@@ -19,8 +19,7 @@ from dataclasses import dataclass
 from ..diagnostics import Diagnostic, Note, Sink, sort_key
 from . import program as P
 from .claims import GraspInfo
-
-AXES = ("x", "y", "z")
+from primdsl.names import AXES
 
 
 @dataclass(frozen=True)
@@ -51,6 +50,14 @@ def check_program(program: P.Program, grasps: dict[str, list[GraspInfo]], *, mu:
                          st.span, help="add e.g. 'timeout 10 s -> touch_failed' to the step")
         if caps:
             _hand(st, caps, hand_name or "the hand", sink)
+    return sorted(sink.items, key=sort_key)
+
+
+def check_hand(program: P.Program, caps: dict[str, FingerCaps], hand_name: str | None = None) -> list[Diagnostic]:
+    """The hand-specific checks of a program (K004, K005) against a hand's `caps`."""
+    sink = Sink()
+    for st in program.states:
+        _hand(st, caps, hand_name or "the hand", sink)
     return sorted(sink.items, key=sort_key)
 
 
