@@ -15,9 +15,10 @@
 * ``overhead``: `bench/run.py`'s ``sim_overhead_ratio_cap_articulated`` (interpreted
   episode / bare mj_step replay of its controls, the cap on the Allegro; target <= 2.0).
 
-The results replace the section between ``<!-- articulated -->`` and
-``<!-- /articulated -->`` of bench/results.md (appended when absent; bench/run.py keeps
-the section when it rewrites the file). ``--quick``: 20 trials per cell, one overhead seed.
+A full run replaces the section between ``<!-- articulated -->`` and ``<!-- /articulated -->``
+of bench/results.md (appended when absent; bench/run.py keeps the section when it rewrites
+the file) and writes bench/articulated.json; ``--quick`` (20 trials per cell, one overhead
+seed) or ``--trials`` write into the bench folder's ``out`` directory instead.
 """
 from __future__ import annotations
 
@@ -152,9 +153,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--trials", type=int, default=None)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results.md")
-    ap.add_argument("--json", type=Path, default=ROOT / "bench" / "articulated.json")
+    ap.add_argument("--out", type=Path, help="the Markdown report whose section is replaced")
+    ap.add_argument("--json", type=Path, help="the JSON of the numbers")
     a = ap.parse_args(argv)
+    full = not a.quick and a.trials is None
+    folder = ROOT / "bench" / ("" if full else "out")
+    folder.mkdir(parents=True, exist_ok=True)
+    a.out = a.out or folder / "results.md"
+    a.json = a.json or folder / "articulated.json"
     n = a.trials or (20 if a.quick else 200)
     t0 = time.perf_counter()
     m: dict[str, Any] = {"quick": a.quick, "date": time.strftime("%Y-%m-%d %H:%M"), "success": [], "press": []}

@@ -122,7 +122,8 @@ TRACKER = re.compile(r"\b(issue|issues|tracker|ticket)\b", re.IGNORECASE)
 def test_the_repository_names_no_machine_and_no_tracker(pattern, what) -> None:
     found = []
     for path in _tracked():
-        if path.suffix in (".png", ".stl", ".obj", ".msh") or path.name == "test_docstrings.py":
+        if path.suffix in (".png", ".stl", ".obj", ".msh") or path.name == "test_docstrings.py" \
+                or "hand_profiles/models/" in path.as_posix():  # third-party models, shipped unchanged
             continue
         try:
             text = path.read_text(encoding="utf-8")

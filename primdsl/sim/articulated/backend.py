@@ -1,38 +1,14 @@
 """`ArticulatedBackend`: the `primdsl.backend.Backend` protocol on an MJCF hand model's own
 bodies, with task-space hybrid control per finger.
 
-The model is built by `primdsl.sim.articulated.model.build_articulated` (palm on the rig's
-gravity-compensated Cartesian arm, the mapped fingers' actuators replaced by torque
-motors, one control point per fingertip). Realisation rules, beyond `MujocoBackend`'s
-(ramps, dithers, HAND, noise, faults, the channel bookkeeping are the same code):
-
-* ``position(f)`` is the fingertip's control point (the centre of its end cap), task
-  frame; the contact is ``tip_radius`` farther out. ``force(f)`` is the fingertip's
-  contact sensor (added with ``tip_sensors``), or the model's own force sensor on a site
-  of the tip body, with the rig's seeded noise.
-* Every finger axis is a task-frame axis. Its position and motor actuators act on the
-  site transmission control point -> home: MuJoCo applies ``J^T f`` through the
-  fingertip Jacobian and integrates the damping implicitly.
-* **p axes**: operational-space position control: stiffness and damping are the
-  finger's effective mass along the axis (the diagonal of ``Lambda = (J M^-1 J^T)^-1``
-  over the finger's joints) times `ArticulatedGains.kp` and ``kd``; Lambda is refreshed
-  every `ArticulatedGains.dynamics_every` control periods (it changes with the
-  posture, slowly).
-* **f axes**: the commanded force plus feedback on the sensed force, ``f + kf (f - f_s)
-  + ki int (f - f_s)`` (the integral only while the tip senses contact, clamped to
-  `ArticulatedGains.integral_limit`), with `RigGains.tip_force_damping` kept.
-* **i axes**: the rig's impedance: stiffness K, damping max(D, force damping) about the
-  target, the reference force on the motor (the impedance mass is not realised).
-* **null space**: per mapped finger a posture torque ``M (kn (q_nom - q) - dn qdot)``
-  projected into the null space of its fingertip Jacobian (dynamically consistent:
-  ``(I - J^T Lambda J M^-1)``), refreshed with Lambda; with it the velocity-product
-  bias ``qfrc_bias - qfrc_gravcomp`` (gravity itself is compensated by MuJoCo, through
-  the joints' actuators: inside their torque limits).
-* **limits**: the model's joint ranges; every mapped joint's total actuator torque is
-  clamped by its ``actfrcrange`` (`model.DEFAULT_TORQUE_LIMIT` when the model gives none).
-* **unseen contacts**: every `ArticulatedGains.contact_every` periods the contacts of
-  hand geoms other than the sensed tips with anything outside the hand are counted:
-  `unseen` maps body -> (times seen, largest normal force N).
+The model is built by `primdsl.sim.articulated.model.build_articulated`; ramps, dithers,
+HAND, noise and the channel bookkeeping are `MujocoBackend`'s code. Per finger axis (task
+frame): p axes by operational-space control (site actuators through the fingertip
+Jacobian, stiffness and damping scaled by the effective mass Lambda), f axes by the
+commanded force plus PI feedback on the sensed force, i axes as the rig's impedance; a
+null-space posture torque and the velocity-product bias on the finger joints; the palm
+follows fingers whose targets leave their sampled reach; contacts no sensor sees are
+counted (`unseen`). The rules and the gain set: docs/articulated.md.
 """
 from __future__ import annotations
 

@@ -1,37 +1,16 @@
-"""An MJCF hand model put into a scene's MjSpec: the palm on a gravity-compensated arm,
-the mapped fingers driven as joint torques through task-space site actuators.
+"""An MJCF hand model put into a scene's MjSpec: the palm on the rig's gravity-compensated
+arm, the mapped fingers driven as joint torques through task-space site actuators.
 
-`build_articulated(spec, hand, model_path, origin, palm_home, ...)` adds to `spec`, in
-this order (the backend relies on it):
-
-* the *arm*: a body ``palm`` (the arm's carriage) at ``origin + palm_home`` on one slide
-  joint ``palm_<axis>`` per arm axis, gravity-compensated, with the rig's position and
-  motor actuators (`primdsl.sim.rig.RigGains`): the same arm as the rig's;
-* the *hand*: the model's root body, attached to the carriage (names prefixed ``hand/``)
-  in the mount orientation `choose_mount` picks (fingers toward the task fingers' homes,
-  the mapped fingers' tips laid out as the homes are) and placed so that the mapped
-  fingertips' centroid at the nominal posture is the homes' centroid. Every hand body is
-  gravity-compensated with ``actuatorgravcomp``: the compensation counts against the
-  joints' torque limits (``actfrcrange``);
-* the model's actuators that drive a mapped finger's joints are deleted (replaced by the
-  torque motors below); the others (unused fingers, a wrist) stay the model's own and
-  hold the parked posture (`park_posture`). Joints one actuator drives together (a
-  tendon over two joints) are tied by an equality, so the simulated finger has the
-  model's actuated DOF;
-* per mapped finger: a *control point* site ``tip_<finger>`` at the centre of the
-  fingertip's end cap (`tip_point`), the tip geom given the rig's contact parameters,
-  a world site ``home_<finger>`` at its home (task axes), and per task axis a position
-  and a motor actuator on the site transmission tip -> home (the length is the tip's
-  displacement from home along the axis: the force acts at the fingertip through the
-  fingertip Jacobian, computed by MuJoCo); the channel actuators are laid out as the
-  rig's (position actuators first, then motors, palm channels first);
-* per hand joint of a mapped finger a motor ``bias_<joint>`` (the backend writes bias
-  compensation and null-space posture torques there);
-* with `tip_sensors`, per mapped finger a contact sensor on the tip geom
-  (``data="found force" reduce="netforce"``), as the rig's.
-
-Torque limits: each hand joint's ``actfrcrange`` is the model's actuator force range on
-it (through the gear or tendon coefficient), else `DEFAULT_TORQUE_LIMIT`.
+`build_articulated` adds, in this order (the backend relies on it): the arm (body
+``palm`` on slides ``palm_<axis>``, the rig's actuators); the hand's root body attached to
+it (names prefixed ``hand/``) in the mount `choose_mount` picks, its mapped fingers'
+actuators deleted (the others hold the parked posture), coupled joints tied by an
+equality, every body gravity-compensated through the joints' actuators (inside their
+``actfrcrange``); per mapped finger a control point ``tip_<finger>`` (`tip_point`), a
+world site ``home_<finger>`` and per task axis a position and a motor actuator on the site
+transmission (rig order: position actuators, then motors, palm first); per mapped joint a
+motor ``bias_<joint>`` and a partial damping compensation; with `tip_sensors` a contact
+sensor per fingertip. What each piece is for: docs/articulated.md.
 """
 from __future__ import annotations
 

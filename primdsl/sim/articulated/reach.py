@@ -4,7 +4,7 @@
 draws from their ranges (the other joints as they are in `data`; coupled joints as the
 draws give them), runs forward kinematics and returns the control point's world
 positions (n x 3). `data` is restored afterwards. The backend's palm follow and the
-compile-time reachability check (`primdsl.sim.articulated.reachability`) use it.
+compile-time reachability check use it.
 """
 from __future__ import annotations
 
