@@ -86,6 +86,7 @@ CODES: dict[str, str] = {
     "H001": "hand analysis unavailable",
     "H002": "the task is not feasible on the hand given",
     "H003": "a hand profile that cannot be read",
+    "H004": "fingers of an MJCF hand cannot reach their targets together (articulated reach)",
     "W001": "a setting that does nothing in its state (warning)",
     "W010": "a grasp whose faces are not opposite (warning)",
     "W011": "a grasp acquisition for other than two fingers is skipped (warning)",

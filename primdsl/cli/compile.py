@@ -12,6 +12,8 @@ def configure(k) -> None:
     k.add_argument("--format", choices=("text", "json"), default="json")
     k.add_argument("--hand", metavar="PROFILE", help="check the program against a hand: a profile (.toml), an MJCF "
                    "model (.xml) or a shipped profile's name")
+    k.add_argument("--tip-sensors", action="store_true", help="with an MJCF hand: fingertip force sensors added in "
+                   "simulation count (as primdsl run --tip-sensors)")
     k.set_defaults(func=run)
 
 
@@ -29,7 +31,22 @@ def run(args) -> int:
 
         print(ir.to_json(doc.task))
         return EXIT_OK
-    program, diags = api.lower_document(doc, hand=args.hand)
+    hand = args.hand
+    model = hand is not None and str(hand).lower().endswith((".xml", ".mjcf"))
+    if model:  # an MJCF hand as the articulated simulation offers it (arm, added sensors)
+        from primdsl.hands import ProfileError
+        from primdsl.sim.articulated.profile import simulated_profile
+        from primdsl.sim.hands import load_hand
+
+        try:
+            hand = simulated_profile(load_hand(hand), tip_sensors=args.tip_sensors)
+        except (ProfileError, OSError):
+            pass  # lower_document reports it
+    program, diags = api.lower_document(doc, hand=hand)
+    if model and program is not None and not any(d.is_error for d in diags):
+        from primdsl.sim.articulated.reachability import check
+
+        diags = [*diags, *check(doc, args.hand, tip_sensors=args.tip_sensors)]
     if diags:
         print(api.render(diags, doc.sources), file=sys.stderr)
     if program is None or any(d.is_error for d in diags):

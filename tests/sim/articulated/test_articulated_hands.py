@@ -176,3 +176,16 @@ def test_hand_list_shows_the_shipped_models(cli):
     assert models["allegro_right"]["joints"] == 16 and models["right_shadow_hand"]["joints"] == 24
     for m in models.values():
         assert (ROOT / m["path"]).exists() and (ROOT / m["path"]).with_name("LICENSE").exists()
+
+
+def test_compile_reports_what_an_mjcf_hand_cannot_reach(cli):
+    apart = ROOT / "tests" / "data" / "reach_apart.prim"
+    code, _, err = cli("compile", str(apart), "--hand", str(HANDS["allegro"]), "--tip-sensors")
+    assert code == 0  # a warning: the dry run's moves, not the physics
+    assert "warning[H004]" in err and "'spread.apart'" in err and "along y" in err
+    missing = int(err.split("along y: ", 1)[1].split(" mm", 1)[0])
+    assert 100 <= missing <= 300  # 300 mm apart, a hand spans a few centimetres
+    code, _, err = cli("compile", str(TASKS / "childproof_cap.prim"), "--hand", str(HANDS["allegro"]), "--tip-sensors")
+    assert code == 0 and "H004" not in err
+    code, _, err = cli("compile", str(TASKS / "childproof_cap.prim"), "--hand", str(HANDS["allegro"]))
+    assert code == 1 and "error[H002]" in err and "force sensor" in err
