@@ -34,7 +34,12 @@ def test_wheel_in_a_fresh_venv(tmp_path):
     import zipfile
 
     names = zipfile.ZipFile(wheel).namelist()
-    for needed in ("primdsl/grammar/primdsl.lark", "primdsl/stdlib/michelman.prim", "primdsl/hand_profiles/fig6_minimal.toml"):
+    for needed in ("primdsl/grammar/primdsl.lark", "primdsl/stdlib/michelman.prim", "primdsl/hand_profiles/fig6_minimal.toml",
+                   "primdsl/hand_profiles/models/wonik_allegro/right_hand.xml",
+                   "primdsl/hand_profiles/models/wonik_allegro/LICENSE",
+                   "primdsl/hand_profiles/models/wonik_allegro/assets/base_link.stl",
+                   "primdsl/hand_profiles/models/shadow_hand/right_hand.xml",
+                   "primdsl/hand_profiles/models/shadow_hand/LICENSE"):
         assert needed in names, f"{needed} is not in the wheel"
     env = tmp_path / "venv"
     venv.EnvBuilder(with_pip=True).create(env)

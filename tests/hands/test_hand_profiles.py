@@ -220,5 +220,5 @@ def test_the_profiles_ship_inside_the_wheel() -> None:
     config = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
     assert "primdsl.hand_profiles" in config["packages"]
     assert config["package-dir"]["primdsl.hand_profiles"] == "hand_profiles"
-    assert config["package-data"]["primdsl.hand_profiles"] == ["*.toml"]
+    assert config["package-data"]["primdsl.hand_profiles"][0] == "*.toml"  # then the MJCF models, their licences
     assert (root / "hand_profiles" / "__init__.py").is_file()  # the editable finder needs a package
