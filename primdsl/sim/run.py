@@ -291,6 +291,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
                                trace=hook, time_physics=True)
         unseen = getattr(be, "unseen_contacts", None)
+        cause = getattr(be, "failure_cause", None)
         if fd is not None:
             from primdsl.sim.faults import wrap
 
@@ -318,13 +319,19 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             cls = verdict.failure or "physics_failure"
         else:
             cls = None
+        extra = ""
+        if cls is not None and cls not in k.OVERRIDES and cls not in ("time_limit", "wall_limit") \
+                and cause is not None:  # articulated: what the hand did
+            found = cause()
+            if found is not None:
+                cls, extra = found[0], f"{found[1]} (the program: {result.failure or 'goal'})"
         tr = TrialResult(
             seed=seed, success=cls is None, failure=cls, sim_s=result.time, wall_s=time.perf_counter() - t0,
             physics_s=be.physics_wall, run_s=result.wall,
             state=result.state if not result.success else None,
             where=str(result.span) if not result.success and result.span else None,
             program_failure=result.failure, physics=None if verdict.success else verdict.failure,
-            detail="; ".join(x for x in (verdict.detail, result.message) if x),
+            detail="; ".join(x for x in (verdict.detail, result.message, extra) if x),
             measures=dict(verdict.measures), values=dict(result.values),
             entered=dict(Counter(m.state for m in rec.marks)), marks=rec.marks, series=rec.series,
             faults=fd.record() if fd is not None else None,

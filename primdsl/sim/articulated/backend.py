@@ -49,6 +49,8 @@ class ArticulatedGains:
     reach_samples: int = 3000  # joint configurations sampled per finger for its reach
     reach_quantile: float = 0.1  # the reach box: these quantiles of the samples per axis
     follow_speed: float = 0.3  # m/s, fastest the palm follows its fingers' targets
+    unseen_force: float = 1.0  # N: an unseen contact this strong is a failure cause
+    reach_tolerance: float = 0.005  # m: a reach conflict this large is a failure cause
 
 
 class ArticulatedBackend(MujocoBackend):
@@ -108,6 +110,8 @@ class ArticulatedBackend(MujocoBackend):
         self.overridden: dict[str, int] = {}
         self.ignored: dict[str, int] = {}
         self.unseen: dict[str, list[float]] = {}
+        self.first_unseen: tuple | None = None  # (body, force, state, time) of the first above `unseen_force`
+        self.first_conflict: tuple | None = None  # (axis, missing, state, time) of the first reach conflict
         self.state: str | None = None
         self._t0 = 0.0
         self._now = 0.0
@@ -369,6 +373,8 @@ class ArticulatedBackend(MujocoBackend):
                 want = min(max(cur, lo), hi)
             else:
                 want = 0.5 * (lo + hi)
+                if lo - hi > self.ctl.reach_tolerance and self.first_conflict is None:
+                    self.first_conflict = ("xyz"[k], lo - hi, self.state, self.time())
             new = cur + max(-step, min(step, want - cur))
             if new != cur:
                 self.follow[k] = new
@@ -442,7 +448,10 @@ class ArticulatedBackend(MujocoBackend):
             body = m.body(int(m.geom_bodyid[g])).name
             rec = self.unseen.setdefault(body, [0, 0.0])
             rec[0] += 1
-            rec[1] = max(rec[1], abs(float(f6[0])))
+            f = abs(float(f6[0]))
+            rec[1] = max(rec[1], f)
+            if f > self.ctl.unseen_force and self.first_unseen is None:
+                self.first_unseen = (body, f, self.state, self.time())
 
     # ------------------------------------------------------------- protocol
     def fingers(self) -> Sequence[FingerInfo]:
@@ -476,6 +485,18 @@ class ArticulatedBackend(MujocoBackend):
         x, y, z = self.data.site_xpos[s].tolist()
         ox, oy, oz = self._origin3
         return (x - ox, y - oy, z - oz)
+
+    def failure_cause(self) -> tuple[str, str] | None:
+        """A failure class of the articulated hand and its words, or None: the fingers' targets
+        could not be reached together (``out_of_reach``), else a link no sensor sees pushed
+        on something (``unseen_contact``), whichever came first."""
+        c, u = self.first_conflict, self.first_unseen
+        if c is not None and (u is None or c[3] <= u[3]):
+            return "out_of_reach", (f"no palm position put every finger's target in reach along {c[0]} "
+                                    f"({1000 * c[1]:.0f} mm missing) at {c[3]:.2f} s in {c[2]}")
+        if u is not None:
+            return "unseen_contact", f"{u[0]} touched something with {u[1]:.1f} N no sensor saw at {u[3]:.2f} s in {u[2]}"
+        return None
 
     def unseen_contacts(self) -> list[dict]:
         """Contacts no sensor saw, by body: scans that found one, largest normal force."""

@@ -189,3 +189,29 @@ def test_compile_reports_what_an_mjcf_hand_cannot_reach(cli):
     assert code == 0 and "H004" not in err
     code, _, err = cli("compile", str(TASKS / "childproof_cap.prim"), "--hand", str(HANDS["allegro"]))
     assert code == 1 and "error[H002]" in err and "force sensor" in err
+
+
+def test_unseen_contacts_and_unreachable_targets_are_failure_causes():
+    path = HANDS["allegro"]
+    scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
+    fingers = (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+               SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06)))
+    be = backend(scene, fingers, path)
+    be.start()
+    assert be.failure_cause() is None
+    x1, x2 = be.position("f1")[0], be.position("f2")[0]
+    be.command("f1", "x", AxisCommand("p", position=x1 + 0.10))  # 260 mm apart: no palm position fits
+    be.command("f2", "x", AxisCommand("p", position=x2 - 0.10))
+    for _ in range(50):
+        be.step()
+    cls, words = be.failure_cause()
+    assert cls == "out_of_reach" and "along x" in words
+    be = backend(scene, fingers, path)
+    be.start()
+    hz = be.position(HAND)[2]  # the palm down onto the table: links touch it, the tips are not sensed there
+    be.command(HAND, "z", AxisCommand("p", position=hz, velocity=-0.1, goal=hz - 0.12))
+    for _ in range(1500):
+        be.step()
+    cls, words = be.failure_cause()
+    assert cls == "unseen_contact" and words.startswith("hand/")
+    assert be.unseen_contacts() and be.unseen_contacts()[0]["max_force"] > 1.0
