@@ -18,14 +18,17 @@ def configure(r) -> None:
                    help="a hand profile or MuJoCo model to check the task against (repeatable)")
     r.add_argument("--all-hands", action="store_true", help="check against every shipped hand profile "
                    "(the default for --format html when no --hand is given)")
+    r.add_argument("--tip-sensors", action="store_true", help="an MJCF model (.xml) as the articulated simulation "
+                   "offers it: on an arm, with fingertip force sensors added where it has none (as primdsl run)")
     r.add_argument("--format", choices=FORMATS, default="text")
     r.add_argument("-o", "--output", metavar="PATH", help="write the report here instead of to stdout")
     r.set_defaults(func=run)
 
 
-def load_hands(paths: list[str], all_hands: bool) -> tuple[list, list[str]]:
+def load_hands(paths: list[str], all_hands: bool, tip_sensors: bool = False) -> tuple[list, list[str]]:
     """(profiles, problems): `--hand` files (TOML profiles or MJCF models), shipped profile
-    names (`fig6_minimal`) and `--all-hands`."""
+    names (`fig6_minimal`) and `--all-hands`; with `tip_sensors` an MJCF model is the
+    profile the articulated simulation offers (`primdsl.sim.articulated.profile`)."""
     from primdsl.analysis.matching import resolve_hand
     from primdsl.hands import ProfileError, load_profiles
 
@@ -38,7 +41,12 @@ def load_hands(paths: list[str], all_hands: bool) -> tuple[list, list[str]]:
             problems += error.messages
     for path in paths:
         try:
-            profiles.append(resolve_hand(path))  # a TOML profile, an MJCF model or a shipped name
+            profile = resolve_hand(path)  # a TOML profile, an MJCF model or a shipped name
+            if tip_sensors and str(path).lower().endswith((".xml", ".mjcf")):
+                from primdsl.sim.articulated.profile import simulated_profile
+
+                profile = simulated_profile(profile, tip_sensors=True)
+            profiles.append(profile)
         except ProfileError as error:
             problems += error.messages
     return profiles, problems
@@ -50,9 +58,15 @@ def run(args) -> int:
     doc, status = load_task(args)
     if doc is None:
         return status
-    profiles, problems = load_hands(args.hand, args.all_hands or (args.format == "html" and not args.hand))
+    profiles, problems = load_hands(args.hand, args.all_hands or (args.format == "html" and not args.hand),
+                                    getattr(args, "tip_sensors", False))
     if problems:
         for message in problems:
             print(message, file=sys.stderr)
         return EXIT_ERRORS
-    return emit(report(doc, profiles).render(args.format), args.output)
+    text = report(doc, profiles).render(args.format)
+    added = [f"{p.name}: a fingertip force sensor on {f.name}" for p in profiles for f in p.fingers
+             if "added in simulation" in f.source]
+    if added and args.format in ("text", "md"):  # what --tip-sensors gave the hands
+        text = text.rstrip("\n") + "\n\nadded in simulation (--tip-sensors): " + "; ".join(added) + "\n"
+    return emit(text, args.output)

@@ -215,3 +215,11 @@ def test_unseen_contacts_and_unreachable_targets_are_failure_causes():
     cls, words = be.failure_cause()
     assert cls == "unseen_contact" and words.startswith("hand/")
     assert be.unseen_contacts() and be.unseen_contacts()[0]["max_force"] > 1.0
+
+
+def test_the_report_counts_and_names_the_added_tip_sensors(cli):
+    code, out, _ = cli("report", str(TASKS / "childproof_cap.prim"), "--hand", str(HANDS["allegro"]))
+    assert code == 0 and "| allegro_right | no" in out
+    code, out, _ = cli("report", str(TASKS / "childproof_cap.prim"), "--hand", str(HANDS["allegro"]), "--tip-sensors")
+    assert code == 0 and "| allegro_right | yes" in out
+    assert "added in simulation (--tip-sensors): allegro_right: a fingertip force sensor on ff" in out
