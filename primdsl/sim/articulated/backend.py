@@ -135,6 +135,13 @@ class ArticulatedBackend(MujocoBackend):
         for g in range(m.ngeom):
             if int(m.geom_bodyid[g]) in hand_bodies:
                 self._hand_geoms[g] = True
+        self._own = {}
+        for f in lay.fingers:  # the model's own sensors, where no tip sensor was added
+            own = lay.own_sensors.get(f.task)
+            if own is not None and f.task not in lay.tip_sensors:
+                sensor, kind, site = own
+                self._own[f.task] = (int(m.sensor_adr[m.sensor(sensor).id]), kind, m.site(site).id,
+                                     m.body(f.tip_body).id, np.asarray(f.axis, float))
         self._tip_mask = np.zeros(m.ngeom, dtype=bool)
         for g in lay.tip_geoms.values():
             self._tip_mask[m.geom(g).id] = True
@@ -462,7 +469,25 @@ class ArticulatedBackend(MujocoBackend):
         return out
 
     def _read_names(self) -> set[str]:
-        return set(self.layout.tip_sensors)
+        return set(self.layout.tip_sensors) | set(self._own)
+
+    def force(self, finger: str):
+        own = self._own.get(finger)
+        if own is None:
+            return super().force(finger)
+        adr, kind, site, axis_body, axis = own
+        d = self.data
+        if kind == "force":  # the force through the tip's joint, site frame: what the tip applies
+            r = d.site_xmat[site].reshape(3, 3)  # (and its weight and inertia, small)
+            f = r @ d.sensordata[adr:adr + 3]
+        else:  # touch: a normal force only, taken along the tip's axis
+            f = float(d.sensordata[adr]) * (d.xmat[axis_body].reshape(3, 3) @ axis)
+        row = self._steps - self._noise_base
+        if not 0 <= row < len(self._noise_block):
+            self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).tolist()
+            self._noise_base, row = self._steps, 0
+        nx, ny, nz = self._noise_block[row][self._finger_index[finger]]
+        return (float(f[0]) + nx, float(f[1]) + ny, float(f[2]) + nz)
 
     def start(self) -> None:
         mujoco.mj_forward(self.model, self.data)

@@ -68,7 +68,9 @@ class ArticulatedLayout(RigLayout):
     park: dict[str, float] = field(default_factory=dict)  # joint -> parked angle (unused joints)
     nominal: dict[str, float] = field(default_factory=dict)  # joint -> nominal angle (mapped)
     added_sensors: tuple[str, ...] = ()
-    own_sensors: dict[str, str] = field(default_factory=dict)  # finger -> a model sensor used
+    #: finger -> (the model's own sensor, its kind "force" | "touch", its site): read where
+    #: no tip sensor was added
+    own_sensors: dict[str, tuple[str, str, str]] = field(default_factory=dict)
     hand_bodies: tuple[str, ...] = ()
     coupled: tuple[tuple[str, str], ...] = ()
     homes: dict[str, tuple[float, float, float]] = field(default_factory=dict)  # task finger -> home used
@@ -227,6 +229,55 @@ def _model_fingers(child: mujoco.MjModel, profile_fingers: dict[str, tuple[str, 
     return out
 
 
+def _finger_bodies(child: mujoco.MjModel, finger: "_ModelFinger") -> set[int]:
+    first = int(child.jnt_bodyid[finger.joints[0]])
+    out = set()
+    for b in range(child.nbody):
+        a = b
+        while a > 0 and a != first:
+            a = int(child.body_parentid[a])
+        if a == first:
+            out.add(b)
+    return out
+
+
+def _own_sensors(child: mujoco.MjModel, child_spec: mujoco.MjSpec,
+                 fingers: dict[str, "_ModelFinger"]) -> dict[str, tuple[str, str, str]]:
+    """Per mapped finger the model's own force (preferred) or touch sensor on a site of the
+    finger's bodies nearest its tip: (prefixed sensor name, kind, prefixed site name)."""
+    kinds = {int(mujoco.mjtSensor.mjSENS_FORCE): "force", int(mujoco.mjtSensor.mjSENS_TOUCH): "touch"}
+    out = {}
+    for task, fm in fingers.items():
+        bodies = _finger_bodies(child, fm)
+        best = None
+        for k in range(child.nsensor):
+            kind = kinds.get(int(child.sensor_type[k]))
+            if kind is None or int(child.sensor_objtype[k]) != int(mujoco.mjtObj.mjOBJ_SITE):
+                continue
+            site = int(child.sensor_objid[k])
+            body = int(child.site_bodyid[site])
+            if body not in bodies:
+                continue
+            depth, a = 0, body
+            while a > 0:
+                a, depth = int(child.body_parentid[a]), depth + 1
+            rank = (depth, kind == "force")
+            if best is None or rank > best[0]:
+                best = (rank, k, kind, site)
+        if best is not None:
+            _, k, kind, site = best
+            spec_sensor = child_spec.sensors[k]
+            if not spec_sensor.name:
+                spec_sensor.name = f"own_{task}"
+            site_name = child.site(site).name or f"own_{task}_site"
+            if not child.site(site).name:  # by its rank among its body's sites
+                body = int(child.site_bodyid[site])
+                rank = [x for x in range(child.nsite) if child.site_bodyid[x] == body].index(site)
+                child_spec.body(child.body(body).name).sites[rank].name = site_name
+            out[task] = (PREFIX + spec_sensor.name, kind, PREFIX + site_name)
+    return out
+
+
 def _park_angle(child: mujoco.MjModel, j: int, finger: bool) -> float:
     """Where an unused joint is held: a finger's joint curled (`PARK_FRACTION` of a
     one-sided range, 0 for a side joint), any other joint (a wrist) at 0 within its range."""
@@ -349,6 +400,7 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         local = bm.T @ (tips[f.name] - bx)
         child_spec.body(child.body(m.tip_body).name).add_site(name=f"tip_{f.name}", pos=local.tolist(), size=[0.002, 0, 0],
                                                rgba=[1, 0.2, 0.2, 1], group=4)
+    own = _own_sensors(child, child_spec, {f.name: mf[f.hand_finger] for f in used}) if not tip_sensors else {}
     root_body = child_spec.body(child.body(root).name)
     for opt in ("cone", "impratio", "integrator", "timestep"):  # the scene's options rule: no conflict
         setattr(child_spec.option, opt, getattr(spec.option, opt))
@@ -409,5 +461,5 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         mount_quat=tuple(_mat2quat(r)), hand_joints=tuple(PREFIX + jname[j] for j in hinge), park=park,
         nominal={PREFIX + jname[j]: nominal[j] for j in used_joints}, added_sensors=tuple(added),
         hand_bodies=tuple(PREFIX + child.body(b).name for b in range(1, child.nbody)), coupled=tuple(coupled),
-        homes={f.name: tuple(float(v) for v in h) for f, h in zip(used, hp)},
+        homes={f.name: tuple(float(v) for v in h) for f, h in zip(used, hp)}, own_sensors=own,
         plane=plane if normal is not None else None)

@@ -223,3 +223,36 @@ def test_the_report_counts_and_names_the_added_tip_sensors(cli):
     code, out, _ = cli("report", str(TASKS / "childproof_cap.prim"), "--hand", str(HANDS["allegro"]), "--tip-sensors")
     assert code == 0 and "| allegro_right | yes" in out
     assert "added in simulation (--tip-sensors): allegro_right: a fingertip force sensor on ff" in out
+
+
+def test_a_model_with_its_own_fingertip_force_sensors_uses_them():
+    path = ROOT / "tests" / "data" / "two_finger_hand.xml"
+    p = _plan("childproof_cap.prim", path)  # feasible without --tip-sensors: the model senses force
+    assert p.problem is None and p.simulated["added_sensors"] == []
+    scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
+    fingers = (SimFinger("f1", "a", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+               SimFinger("f2", "b", ("x", "y", "z"), (-0.03, 0.0, -0.06)))
+    be = ArticulatedBackend(scene, SimHand("h", fingers), path, joints(path), 0, tip_sensors=False)
+    assert be.layout.tip_sensors == {} and be.layout.own_sensors["f1"][0] == "hand/a_force"
+    be.start()
+    z0 = be.position("f1")[2]
+    be.command("f1", "z", AxisCommand("p", position=z0, velocity=-0.02, goal=0.0))
+    for _ in range(2500):
+        be.step()
+        if be.force("f1")[2] < -0.2:
+            break
+    be.command("f1", "z", AxisCommand("f", force=-1.0))
+    sensed = []
+    for _ in range(300):
+        be.step()
+        sensed.append(be.force("f1")[2])
+    assert abs(np.mean(sensed[50:]) + 1.0) < 0.05
+    m, d = be.model, be.data
+    table = m.geom("table").id
+    pushed = 0.0
+    f6 = np.zeros(6)
+    for k in range(d.ncon):
+        if table in (d.contact[k].geom[0], d.contact[k].geom[1]):
+            mujoco.mj_contactForce(m, d, k, f6)
+            pushed += f6[0]
+    assert 0.8 < pushed < 1.2  # the physics: the tip pushes the table with about the command
