@@ -14,6 +14,8 @@ Measures, each as a ratio of two timings taken in this run on this machine:
   over a bare mj_step replay of its recorded controls (`bench/cap.py`'s and
   `bench/towel.py`'s ``overhead``: `bench/replay.py`; per seed the best of three
   interleaved run/replay pairs), summed over a few seeds (towel: fig6_minimal);
+* ``sim_overhead_ratio_cap_articulated``: the same for the cap on the articulated Allegro
+  (`primdsl.sim.articulated`, with ``--tip-sensors``; three seeds, one with ``--quick``);
 * ``jobs_speedup``: trials per second of a cap sweep with ``jobs=2`` over ``jobs=1`` (the
   same seeds; the fork server already running, as after the first sweep of a process;
   the median of interleaved pairs), with what bounds it: how much slower a trial runs
@@ -213,11 +215,11 @@ def success_cell(task: str, hand: str, profile: str, trials: int, seed: int, job
 #: how much each measurement does: the full run, --quick, and the smoke test of tests/test_bench.py
 SIZES = {
     "full": {"check_reps": 15, "frontend_rounds": 40, "cap_seeds": 10, "towel_seeds": 5, "jobs_trials": 40,
-             "jobs_rounds": 5, "cap_trials": 200, "towel_trials": 200},
+             "jobs_rounds": 5, "cap_trials": 200, "towel_trials": 200, "articulated_seeds": 3},
     "quick": {"check_reps": 5, "frontend_rounds": 10, "cap_seeds": 2, "towel_seeds": 1, "jobs_trials": 16,
-              "jobs_rounds": 2, "cap_trials": 20, "towel_trials": 6},
+              "jobs_rounds": 2, "cap_trials": 20, "towel_trials": 6, "articulated_seeds": 1},
     "smoke": {"check_reps": 1, "frontend_rounds": 1, "cap_seeds": 1, "towel_seeds": 0, "jobs_trials": 2,
-              "jobs_rounds": 1, "cap_trials": 2, "towel_trials": 0},
+              "jobs_rounds": 1, "cap_trials": 2, "towel_trials": 0, "articulated_seeds": 0},
 }
 
 
@@ -241,7 +243,8 @@ def measure(quick: bool, trials: int | None, towel_trials: int | None, seed: int
     say("controller overhead (towel)")
     ot = sim_overhead("towel_picking", "fig6_minimal", list(range(z["towel_seeds"]))) if z["towel_seeds"] else {}
     say("controller overhead (cap, articulated Allegro)")
-    oa = sim_overhead("childproof_cap", ALLEGRO, list(range(z["cap_seeds"])), tip_sensors=True)
+    oa = (sim_overhead("childproof_cap", ALLEGRO, list(range(z["articulated_seeds"])), tip_sensors=True)
+          if z["articulated_seeds"] else {})
     say("2 jobs against 1")
     js = jobs_speedup(z["jobs_trials"], 1000, z["jobs_rounds"])
     out.update({"check_latency_ratio": cl["ratio"], "frontend_ratio": fe["ratio"],
