@@ -152,7 +152,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
         return p
     p.program = program
     p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers))
-    if articulated:  # the added sensors as the mapping uses them
+    if sensed:  # the added sensors as the mapping uses them
         used = set((p.mapping.mapping or {}).values())
         p.simulated["added_sensors"] = [x for x in p.simulated["added_sensors"] if x.rsplit(" ", 1)[-1] in used]
     return p
