@@ -352,6 +352,8 @@ class ArticulatedBackend(MujocoBackend):
             self.reach[fm.task] = pts
             lo_q[fm.task] = np.quantile(pts, self.ctl.reach_quantile, axis=0)
             hi_q[fm.task] = np.quantile(pts, 1.0 - self.ctl.reach_quantile, axis=0)
+        self._reach_min = [self.reach[f].min(axis=0).tolist() for f in self._fingers_list]
+        self._reach_max = [self.reach[f].max(axis=0).tolist() for f in self._fingers_list]
         self._reach_lo = [lo_q[f].tolist() for f in self._fingers_list]
         self._reach_hi = [hi_q[f].tolist() for f in self._fingers_list]
         self._palm_ch = [(AXES.index(a), self._palm_axis_ch[a]) for a in self.hand.arm_axes]
@@ -366,6 +368,7 @@ class ArticulatedBackend(MujocoBackend):
         hp = self._hand_target
         for k, pi in self._palm_ch:
             lo, hi = -math.inf, math.inf
+            lo_all, hi_all = -math.inf, math.inf  # against the whole sampled reach: out of reach for sure
             for n, f in enumerate(self._fingers_list):
                 i = self._ch_of[f][k]
                 if mode[i] == _F or (f, AXES[k]) not in self._route:
@@ -373,6 +376,10 @@ class ArticulatedBackend(MujocoBackend):
                 t = pos[i] + base[i] - hp[k]  # the target relative to the commanded palm
                 lo = max(lo, t - self._reach_hi[n][k])
                 hi = min(hi, t - self._reach_lo[n][k])
+                lo_all = max(lo_all, t - self._reach_max[n][k])
+                hi_all = min(hi_all, t - self._reach_min[n][k])
+            if lo_all - hi_all > self.ctl.reach_tolerance and self.first_conflict is None:
+                self.first_conflict = ("xyz"[k], lo_all - hi_all, self.state, self.time())
             cur = self.follow[k]
             if lo == -math.inf and hi == math.inf:
                 want = cur
@@ -380,8 +387,6 @@ class ArticulatedBackend(MujocoBackend):
                 want = min(max(cur, lo), hi)
             else:
                 want = 0.5 * (lo + hi)
-                if lo - hi > self.ctl.reach_tolerance and self.first_conflict is None:
-                    self.first_conflict = ("xyz"[k], lo - hi, self.state, self.time())
             new = cur + max(-step, min(step, want - cur))
             if new != cur:
                 self.follow[k] = new
