@@ -2,7 +2,8 @@
 
 Letters: P syntax, S structure, N names, D duplicates, A actors, I functional finger
 isolation, U units, V values, G the state graph, L imports, F files, M lowering,
-K static checks on programs, H hands, W warnings of other stages.
+K static checks on programs, H hands, C scene files (and a task's fit to its scene),
+W warnings of other stages.
 `tests/test_codes.py` holds this table to the source and to docs/language.md.
 """
 from __future__ import annotations
@@ -46,6 +47,7 @@ CODES: dict[str, str] = {
     "U003": "a number without its unit",
     "U004": "a unit given both after a vector and on its items",
     "U005": "a per-axis value without three items",
+    "U006": "a unit exponent (or the unit's scale to SI) out of range",
     "V001": "a loop bound below 1",
     "V002": "a primitive property of the wrong kind",
     "V003": "unknown lowering",
@@ -56,6 +58,14 @@ CODES: dict[str, str] = {
     "V008": "'use N' beyond the state's alternatives",
     "V009": "a face normal that is not three numbers or is zero",
     "V010": "a plane other than xy, xz, yz",
+    "V011": "a number that is not finite (too large to hold, or a parameter computed as inf or nan)",
+    "V012": "a speed that is not positive",
+    "V013": "a duration that is negative, or a timeout that is not positive",
+    "V014": "a primitive's force setting that is not positive",
+    "V090": "a story key or value of the wrong type, shape or choice",
+    "V091": "a story number that is infinite or not a number",
+    "V092": "a story value that must be positive (or not negative) and is not",
+    "V093": "a story value past its limit (a force, a stroke position, the number of gaps)",
     "G001": "a state never reached from the initial state (warning)",
     "G002": "a state that leads nowhere and is not the goal",
     "G003": "a loop with no bounded edge",
@@ -65,6 +75,8 @@ CODES: dict[str, str] = {
     "L003": "a library file that declares states",
     "F001": "a file that cannot be read",
     "F002": "a file that is not UTF-8 text",
+    "F003": "a file larger than a task file may be (1 MB)",
+    "F090": "a story file that is not TOML, or is nested too deeply",
     "M001": "two primitive actions claim one finger axis differently",
     "M002": "a face normal (or roll) not along a task axis, where a hybrid spec needs one",
     "M003": "a primitive with no lowering (declared for analysis only)",
@@ -83,6 +95,7 @@ CODES: dict[str, str] = {
     "K006": "tangential over normal force at or above the friction coefficient",
     "K007": "a force guard that can never fire (warning)",
     "K008": "an open-ended guarded move without its own timeout (warning)",
+    "K009": "an activity of a kind no registered run-time activity runs",
     "H001": "hand analysis unavailable",
     "H002": "the task is not feasible on the hand given",
     "H003": "a hand profile that cannot be read",
@@ -90,4 +103,15 @@ CODES: dict[str, str] = {
     "W001": "a setting that does nothing in its state (warning)",
     "W010": "a grasp whose faces are not opposite (warning)",
     "W011": "a grasp acquisition for other than two fingers is skipped (warning)",
+    "C001": "a scene file that is not valid TOML",
+    "C002": "unknown key in a scene file",
+    "C003": "a key a scene file needs is missing",
+    "C004": "a scene file value of the wrong type",
+    "C005": "a scene file quantity with its unit missing or of the wrong kind",
+    "C006": "a scene file naming a body, joint or finger it does not have",
+    "C007": "a file a scene file names (mesh, MJCF) cannot be found or read",
+    "C008": "a scene predicate that cannot be read",
+    "C009": "a bad value in a scene file (shape, side, range, name, count)",
+    "C010": "a task that does not fit its scene (a face or finger the scene lacks)",
+    "C011": "a scene file that MuJoCo cannot build",
 }

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Iterable, Sequence
 
+from .records import record
 from . import ir
 from .syntax import Comment
 
@@ -162,7 +163,7 @@ def axis_spec(a: ir.AxisSpec) -> str:
 # ------------------------------------------------------------------ layout with comments
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class _Comments:
     leading: dict[int, list[Comment]] = field(default_factory=dict)  # id(node) -> comments before it
     trailing: dict[int, str] = field(default_factory=dict)
@@ -401,7 +402,7 @@ def format_task(task: ir.Task, comments: Sequence[Comment] = (), blank_lines: It
     if task.plane is not None:
         p.emit(0, f"plane {task.plane}")
     if task.scene is not None:
-        p.emit(0, f"scene {task.scene}")
+        p.emit(0, f"scene {task.scene}" if task.scene.isidentifier() else f"scene {string(task.scene)}")
     if task.initial is not None:
         p.emit(0, f"initial {task.initial}")
 

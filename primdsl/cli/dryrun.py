@@ -26,8 +26,8 @@ def run(args) -> int:
         return EXIT_ERRORS
     try:
         result, diags = api.dry_run(doc, args.story)
-    except StoryError as exc:
-        print(f"primdsl dryrun: {exc}", file=sys.stderr)
+    except StoryError as exc:  # every problem of the story file, located
+        print(exc, file=sys.stderr)
         return EXIT_ERRORS
     if diags:
         print(api.render(diags, doc.sources), file=sys.stderr)

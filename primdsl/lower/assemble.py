@@ -21,15 +21,19 @@ carries a bound; every failure is a named `PFailure`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import gc
+from dataclasses import field
 
+from ..records import record
 from .. import ir
 from ..passes.choice import choose_alternative
 from ..diagnostics import Diagnostic, Sink, sort_key
 from ..passes.scope import ENV, HAND, Scope
 from . import program as P
 from .claims import AXES, Claim, GraspInfo, Lowered, lower_action, merge
-from .exprs import AXIS_INDEX, Folder, Lowerer, unit_scale
+from ..passes.values import Folder, unit_scale
+from ..names import AXIS_INDEX
+from .lowerer import Lowerer
 
 DEFAULT_SPEED = 0.02  # m/s when a motion gives none
 DEFAULT_TOUCH = 0.2  # N: the force that ends a touch with no 'until'
@@ -42,7 +46,7 @@ IMPLICIT_FAILURES = {
 }
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class StateLowering:
     state: ir.State
     alternative: int
@@ -54,7 +58,7 @@ class StateLowering:
     names: list[str] = field(default_factory=list)  # its program states, in order
 
 
-class _Builder:
+class _Assembler:
     def __init__(self, scope: Scope, sink: Sink) -> None:
         self.scope = scope
         self.task = scope.task
@@ -68,6 +72,12 @@ class _Builder:
             f.name: P.PFailure(name=f.name, description=f.description, span=f.span) for f in self.task.failures
         }
         self.used_failures: set[str] = set()
+        # transitions by the state they leave and the one they enter (looked up per state)
+        self.out_of: dict[str, list[ir.Transition]] = {}
+        self.into: dict[str, list[ir.Transition]] = {}
+        for t in self.task.transitions:
+            self.out_of.setdefault(t.source, []).append(t)
+            self.into.setdefault(t.target, []).append(t)
 
     # ------------------------------------------------------------------ helpers
     def fail(self, name: str) -> str:
@@ -280,7 +290,7 @@ class _Builder:
         seq: list[P.PState] = []
         # acquisition, built only if some entry needs it
         grasp = next((g for g in sl.grasps if g.acquire), None)
-        incoming = [t for t in self.task.transitions if t.target == s.name]
+        incoming = self.into.get(s.name, [])
         wants_acquire = grasp is not None and (
             any(self.needs_acquire(s.name, t) for t in incoming) or s.name == self.task.initial_state
         )
@@ -398,14 +408,13 @@ class _Builder:
 
     def exits(self, s: ir.State, body_steps: dict[str, str]) -> list[P.PGuard]:
         out = [self.guard("exit", g, body_steps) for g in s.guards if isinstance(g, ir.When)]
-        for t in self.task.transitions:
-            if t.source != s.name:
-                continue
+        leaving = self.out_of.get(s.name, [])
+        for t in leaving:
             first = self.transition_entry(t)
             out.append(P.PGuard(kind="exit", cond=self.low.cond(t.when) if t.when is not None else P.PTrue(), target=first,
                                 bound=t.bound, counter=f"{t.source}->{t.target}" if t.bound else None,
                                 on_exceed=self.fail("loop_bound_exceeded") if t.bound else None, span=t.span))
-        if not any(t.source == s.name for t in self.task.transitions) and s.name == self.scope.goal:
+        if not leaving and s.name == self.scope.goal:
             out.append(P.PGuard(kind="exit", cond=P.PTrue(), target="done"))
         return out
 
@@ -487,10 +496,20 @@ def lower_task(scope: Scope, *, caps=None, hand_name: str | None = None) -> tupl
     `caps` maps task fingers to `checks.FingerCaps` of a hand (force sensing, force
     limit) for the hand-specific checks. Returns (None, diagnostics) on errors.
     """
+    enabled = gc.isenabled()
+    gc.disable()  # as in loader.load_text: many objects, few freed, nothing cyclic to find
+    try:
+        return _lower(scope, caps, hand_name)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _lower(scope: Scope, caps, hand_name: str | None) -> tuple[P.Program | None, list[Diagnostic]]:
     from .checks import check_program
 
     sink = Sink()
-    builder = _Builder(scope, sink)
+    builder = _Assembler(scope, sink)
     program = builder.build()
     diags = sorted(sink.items, key=sort_key)
     if program is None or any(d.is_error for d in diags):
