@@ -60,7 +60,8 @@ def success_cell(task: str, hand: str, trials: int, jobs: int) -> dict[str, Any]
             "failures": s.failures, "where": where, "unclassified": len(s.unclassified()),
             "unseen_trials": len(unseen), "unseen_worst": worst, "overhead_ratio": round(s.overhead_ratio, 3),
             "wall_s_per_trial": round(s.mean("wall_s"), 3), "sim_s_per_trial": round(s.mean("sim_s"), 3),
-            "sweep_s": round(s.elapsed, 1), "simulated_hand": s.simulated_hand}
+            "sweep_s": round(s.elapsed, 1),
+            "simulated_hand": {**s.simulated_hand, "model": hand}}  # the path relative to the tree
 
 
 def press(hand: str, cp: float, force: float = 2.5) -> dict[str, Any]:
