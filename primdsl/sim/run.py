@@ -87,6 +87,10 @@ class Plan:
     diagnostics: list[Any] = field(default_factory=list)
     problem: str | None = None  # 'task', 'hand', 'infeasible', 'scene', 'program'
     message: str = ""
+    #: how the hand is simulated: articulated (an MJCF model's own bodies) or the rig;
+    #: `plan`'s keyword options (workers rebuild the plan with them)
+    options: dict[str, Any] = field(default_factory=dict)
+    simulated: dict[str, Any] = field(default_factory=dict)  # the JSON's "simulated_hand"
 
     @property
     def task(self) -> str:
@@ -97,12 +101,18 @@ class Plan:
         return self.mapping.hand if self.mapping is not None else Path(self.hand_path).stem
 
 
-def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None) -> Plan:
-    """Check, map, compile and find the scene; never imports mujoco (for a .toml hand)."""
+def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None, *,
+         rig: bool = False, tip_sensors: bool = False) -> Plan:
+    """Check, map, compile and find the scene; never imports mujoco (for a .toml hand).
+
+    An MJCF hand (``.xml``) is simulated as the model's own articulated bodies
+    (`primdsl.sim.articulated`) unless `rig`; `tip_sensors` adds a fingertip force
+    sensor to every finger that has none (the profile the analysis sees says so)."""
     from primdsl import api
+    from primdsl.sim.articulated.profile import is_model, sensor_finger_names, simulated_profile
 
     doc = api.load(task) if isinstance(task, (str, Path)) else task
-    p = Plan(str(doc.path), doc, str(hand))
+    p = Plan(str(doc.path), doc, str(hand), options={"rig": rig, "tip_sensors": tip_sensors})
     if not doc.ok:
         p.problem, p.message, p.diagnostics = "task", f"{doc.path} has errors", list(doc.errors)
         return p
@@ -111,6 +121,15 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     except Exception as exc:  # ProfileError, and OSError from MJCF import
         p.problem, p.message = "hand", str(exc)
         return p
+    articulated = is_model(hand) and not rig
+    sensed = sensor_finger_names(profile) if tip_sensors else []
+    if articulated or tip_sensors:
+        profile = simulated_profile(profile, tip_sensors=tip_sensors, arm=articulated)
+    p.options["articulated"] = articulated
+    p.simulated = {"kind": "articulated" if articulated else "rig",
+                   "model": str(hand) if articulated else None,
+                   "joints": sum(len(f.joints) for f in profile.fingers) if articulated else None,
+                   "added_sensors": [f"tip force sensor on {f}" for f in sensed]}
     p.mapping = hand_mapping(doc, profile)
     if not p.mapping.feasible:
         p.problem = "infeasible"
@@ -122,13 +141,16 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
         return p
     if not _find_scene(p, doc, name, from_task=not scene):
         return p
-    program, diags = api.lower_document(doc, hand=str(hand))  # checked against the hand too
+    program, diags = api.lower_document(doc, hand=profile)  # checked against the hand too
     p.diagnostics = list(diags)
     if program is None:
         p.problem, p.message = "program", f"{doc.path} does not compile"
         return p
     p.program = program
     p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers), p.mapping.requirements)
+    if sensed:  # the added sensors as the mapping uses them
+        used = set((p.mapping.mapping or {}).values())
+        p.simulated["added_sensors"] = [x for x in p.simulated["added_sensors"] if x.rsplit(" ", 1)[-1] in used]
     return p
 
 
@@ -188,6 +210,7 @@ class TrialResult:
     lift_tests: list[dict[str, Any]] = field(default_factory=list)
     series: dict[str, Any] | None = None  # per tick readings, when recorded
     faults: dict[str, Any] | None = None  # what `--faults` injected (FaultDraw.record())
+    unseen: list[dict[str, Any]] | None = None  # articulated: contacts no sensor saw, by body
 
     def to_dict(self) -> dict[str, Any]:
         """Stable keys first: seed, success, failure, sim_s, wall_s."""
@@ -201,6 +224,7 @@ class TrialResult:
             **({"lift_tests": [{**e, "t": _num(e["t"]), "values": {k: _num(v) for k, v in e["values"].items()}}
                                for e in self.lift_tests]} if self.lift_tests else {}),
             **({"faults": self.faults} if self.faults is not None else {}),
+            **({"unseen_contacts": self.unseen} if self.unseen is not None else {}),
         }
 
 
@@ -291,8 +315,18 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
         if trace is not None:
             def hook(rec: dict, _out: IO[str] = trace, _seed: int = seed) -> None:
                 _out.write(json.dumps({"seed": _seed, **rec}) + "\n")
-        be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
-                           trace=hook, time_physics=True)
+        if p.options.get("articulated"):
+            from primdsl.sim.articulated.backend import ArticulatedBackend
+
+            joints = {f.name: f.joints for f in p.mapping.profile.fingers} if p.mapping else {}
+            be = ArticulatedBackend(scene, hand, p.hand_path, joints, seed, control_period=control_period,
+                                    view=view, realtime=view, trace=hook, time_physics=True,
+                                    tip_sensors=bool(p.options.get("tip_sensors")), plane=p.program.plane)
+        else:
+            be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
+                               trace=hook, time_physics=True)
+        unseen = getattr(be, "unseen_contacts", None)
+        cause = getattr(be, "failure_cause", None)
         if fd is not None:
             from primdsl.sim.faults import wrap
 
@@ -326,16 +360,23 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             cls = verdict.failure or "physics_failure"
         else:
             cls = None
+        extra = ""
+        if cls is not None and cls not in k.OVERRIDES and cls not in ("time_limit", "wall_limit") \
+                and cause is not None:  # articulated: what the hand did
+            found = cause()
+            if found is not None:
+                cls, extra = found[0], f"{found[1]} (the program: {result.failure or 'goal'})"
         tr = TrialResult(
             seed=seed, success=cls is None, failure=cls, sim_s=result.time, wall_s=time.perf_counter() - t0,
             physics_s=be.physics_wall, run_s=result.wall,
             state=result.state if not result.success else None,
             where=str(result.span) if not result.success and result.span else None,
             program_failure=result.failure, physics=None if verdict.success else verdict.failure,
-            detail="; ".join(x for x in (verdict.detail, result.message) if x),
+            detail="; ".join(x for x in (verdict.detail, result.message, extra) if x),
             measures=dict(verdict.measures), values=dict(result.values),
             entered=dict(Counter(m.state for m in rec.marks)), marks=rec.marks, series=rec.series,
             faults=fd.record() if fd is not None else None,
+            unseen=unseen() if unseen is not None else None,
         )
         log = getattr(k, "lift_test_log", None)
         if log is not None:
@@ -367,6 +408,7 @@ class Summary:
     frames: dict[str, Any] = field(default_factory=dict)  # the first trial's stills and video (`Capture.record`)
     jobs: int = 1  # processes the trials ran in
     elapsed: float = 0.0  # wall seconds of the whole sweep
+    simulated_hand: dict[str, Any] = field(default_factory=dict)  # `Plan.simulated`
 
     @property
     def trials(self) -> int:
@@ -411,6 +453,7 @@ class Summary:
             "overhead_ratio": _num(self.overhead_ratio),
             "faults": self.faults or "none", "jobs": self.jobs, "elapsed_s": round(self.elapsed, 3),
             "trials_per_s": round(n / self.elapsed, 4) if self.elapsed > 0 else None,
+            "simulated_hand": self.simulated_hand,
         }
         if self.frames:
             out.update(self.frames)
@@ -449,4 +492,5 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
                 on_trial(i, r)
     return Summary(p.task, p.hand, p.scene.name, seed, out, dict(p.program.params), p.program,
                    faults=faults.name if faults is not None else None, jobs=jobs,
-                   elapsed=time.perf_counter() - t0, frames=capture.record() if capture is not None else {})
+                   elapsed=time.perf_counter() - t0, frames=capture.record() if capture is not None else {},
+                   simulated_hand=dict(p.simulated))
