@@ -90,7 +90,7 @@ def test_a_feasible_pair_runs_with_every_driven_axis_in_the_rig(task: Path, hand
     from primdsl.sim.scenes import kit
 
     doc = _doc(task)
-    p = plan(doc, hand)
+    p = plan(doc, hand, rig=True)  # the rig: what the mapping promised (an MJCF hand would run articulated)
     assert p.problem is None, p.message
     need = requirements(doc)
     k = kit(p.scene.name)
