@@ -1,0 +1,156 @@
+"""The controller's own cost per tick, without the physics and nearly without noise.
+
+    python bench/controller_cost.py [cap|towel ...] [--seed 0] [--reps 20] [--profile OUT.txt]
+
+Records one episode of the compiled task (childproof_cap on utah_mit, towel_picking on
+fig6_minimal), keeping after every mj_step what the controller can read of the state
+(time, sensordata, geom_xpos, qpos, qvel); then runs `run_program` again `reps` times
+with mj_step replaced by copying the recorded state in and the scene's per-step hooks
+left out, so the episode takes the same path tick by tick while the physics costs only
+the copy. It times the copy alone the same way and prints, per tick (us): the run, the
+copy, and their difference (the interpreter and the backend's Python), best of `reps`.
+An episode lasts about 0.1 s of wall time this way, so the best of a few repeats is
+stable on a loaded machine where a full run/replay pair (`bench/replay.py`) is not.
+
+``--profile`` writes a cProfile of one such episode per task (sorted by own time).
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import os
+import pstats
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+import replay  # noqa: E402
+
+TASKS = {"cap": ("childproof_cap", "utah_mit"), "towel": ("towel_picking", "fig6_minimal")}
+
+
+def record(p, seed: int):
+    """Run the episode once with the real physics; the state after every step."""
+    import mujoco
+
+    from primdsl.runtime.interpreter import run_program
+
+    be = replay.backend(p, seed)
+    d = be.data
+    rows: list = []
+    orig_after = be.scene.after_step
+
+    def after(m, dd) -> None:
+        orig_after(m, dd)
+        rows.append((dd.time, dd.sensordata.copy(), dd.geom_xpos.copy(), dd.qpos.copy(), dd.qvel.copy()))
+
+    be.scene.after_step = after  # type: ignore[method-assign]
+    r = run_program(p.program, be, wall_limit=120.0)
+    del mujoco, d
+    return r, rows
+
+
+class _Fake:
+    """mj_step replaced: the next recorded state copied into the data."""
+
+    def __init__(self, rows: list) -> None:
+        self.rows, self.i = rows, 0
+
+    def __call__(self, m, d) -> None:
+        t, s, g, q, v = self.rows[self.i]
+        self.i += 1
+        d.time = t
+        d.sensordata[:] = s
+        d.geom_xpos[:] = g
+        d.qpos[:] = q
+        d.qvel[:] = v
+
+
+def _fake_backend(p, seed: int, rows: list):
+    be = replay.backend(p, seed)
+    be.scene.before_step = be.scene.after_step = lambda m, d: None  # type: ignore[method-assign]
+    return be
+
+
+def controller(p, seed: int, rows: list, ticks: int, profile: cProfile.Profile | None = None) -> float:
+    """Wall seconds of one run_program on the fake physics."""
+    import mujoco
+
+    from primdsl.runtime.interpreter import run_program
+
+    be = _fake_backend(p, seed, rows)
+    real = mujoco.mj_step
+    mujoco.mj_step = _Fake(rows)
+    try:
+        if profile is not None:
+            profile.enable()
+        r = run_program(p.program, be, wall_limit=120.0)
+        if profile is not None:
+            profile.disable()
+    finally:
+        mujoco.mj_step = real
+    if r.ticks != ticks:
+        raise SystemExit(f"the fake episode took {r.ticks} ticks, the real one {ticks}: not the same path")
+    return r.wall
+
+
+def copy_only(p, seed: int, rows: list) -> float:
+    """Wall seconds of the copies alone, as the fake step does them."""
+    be = _fake_backend(p, seed, rows)
+    m, d = be.model, be.data
+    fake = _Fake(rows)
+    t0 = time.perf_counter()
+    for _ in range(len(rows)):
+        fake(m, d)
+    return time.perf_counter() - t0
+
+
+def measure(which: str, seed: int, reps: int, profile_out: io.StringIO | None = None) -> dict:
+    from primdsl.sim.run import plan
+
+    task, hand = TASKS[which]
+    p = plan(ROOT / "tasks" / f"{task}.prim", ROOT / "hand_profiles" / f"{hand}.toml")
+    r, rows = record(p, seed)
+    runs, copies = [], []
+    for _ in range(reps):
+        runs.append(controller(p, seed, rows, r.ticks))
+        copies.append(copy_only(p, seed, rows))
+    if profile_out is not None:
+        pr = cProfile.Profile()
+        controller(p, seed, rows, r.ticks, pr)
+        st = pstats.Stats(pr, stream=profile_out)
+        st.strip_dirs().sort_stats("tottime").print_stats(30)
+    n = r.ticks
+    run, copy = min(runs), min(copies)
+    return {"task": task, "hand": hand, "seed": seed, "ticks": n, "success": r.success,
+            "run_us": run / n * 1e6, "copy_us": copy / n * 1e6, "controller_us": (run - copy) / n * 1e6}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("which", nargs="*", help="cap, towel (default: both)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--reps", type=int, default=20)
+    ap.add_argument("--profile", type=Path, help="write a cProfile of one episode of each task here")
+    a = ap.parse_args(argv)
+    prof = io.StringIO() if a.profile else None
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    for w in a.which or list(TASKS):
+        if prof is not None:
+            prof.write(f"## {w}: {TASKS[w][0]} on {TASKS[w][1]}, seed {a.seed}\n")
+        m = measure(w, a.seed, a.reps, prof)
+        print(f"{m['task']} on {m['hand']}, seed {m['seed']}, {m['ticks']} ticks: controller {m['controller_us']:.2f} us "
+              f"per tick (run on recorded states {m['run_us']:.2f}, the copy alone {m['copy_us']:.2f}), best of {a.reps}")
+    print(f"load average {os.getloadavg()[0]:.1f}")
+    if a.profile:
+        a.profile.write_text(prof.getvalue().replace(str(ROOT) + "/", ""), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
