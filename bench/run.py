@@ -133,10 +133,16 @@ def sim_overhead(task: str, hand: str, seeds: list[int]) -> dict[str, Any]:
     p = plan(TASKS[task], _hand(hand))
     if p.problem is not None:
         return {"error": p.message}
+    load0 = _load()
     ov = [overhead(p, s) for s in seeds]
     run, rep = sum(o["run_wall"] for o in ov), sum(o["replay_wall"] for o in ov)
     ticks = sum(o["ticks"] for o in ov)
+    # every interleaved (run, replay) pair's ratio: how far one pair can be from the best-of
+    pairs = sorted(r / q for o in ov for r, q in zip(o["runs"], o["replays"]))
+    spread = {"min": round(pairs[0], 3), "median": round(statistics.median(pairs), 3), "max": round(pairs[-1], 3),
+              "pairs": len(pairs)}
     return {"task": task, "hand": hand, "seeds": seeds, "run_wall_s": round(run, 4), "replay_wall_s": round(rep, 4),
+            "pair_ratio_spread": spread, "load_before": load0, "load_after": _load(),
             "ratio": round(run / rep, 3), "in_run_ratio": round(sum(o["timed_wall"] for o in ov) / sum(o["mj_step_in_run"] for o in ov), 3),
             "ticks": ticks, "mj_step_us_per_tick": round(rep / ticks * 1e6, 2),
             "controller_us_per_tick": round((run - rep) / ticks * 1e6, 2), "method": "bench/replay.py overhead(): best of 3 interleaved run/replay pairs per seed"}
@@ -321,7 +327,15 @@ def _us(o: dict[str, Any]) -> str:
     if "mj_step_us_per_tick" not in o:
         return "n/a"
     return (f"{o['mj_step_us_per_tick']:.1f} us of physics and {o['controller_us_per_tick']:.1f} us of "
-            f"controller per 1 ms tick, {o['ticks']} ticks")
+            f"controller per 1 ms tick, {o['ticks']} ticks" + _spread(o))
+
+
+def _spread(o: dict[str, Any]) -> str:
+    sp = o.get("pair_ratio_spread")
+    if not sp:
+        return ""
+    return (f"; the {sp['pairs']} interleaved pairs' ratios {sp['min']:.2f} / {sp['median']:.2f} / {sp['max']:.2f} "
+            f"(min / median / max), load average {o['load_before'][0]} -> {o['load_after'][0]}")
 
 
 def _seeds(o: dict[str, Any]) -> str:

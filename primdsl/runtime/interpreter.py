@@ -22,6 +22,7 @@ Run-time semantics of a state:
 from __future__ import annotations
 
 import math
+import operator
 import time as _time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -131,19 +132,63 @@ class Interpreter:
         self._next = -math.inf  # when a moving axis next starts or arrives
         self.search_log: dict[str, tuple[list[float], list[float]]] = {}
         self._driver: _Driver | None = None  # what activities see of the interpreter
+        # this period's readings, read from the backend at most once a period
+        self._pcache: dict = {}
+        self._fcache: dict = {}
+        self._pos = self._reader(self._pcache, backend.position)
+        self._force = self._reader(self._fcache, backend.force)
 
     # ------------------------------------------------------------------ readings
-    def _pos(self, who: str):
-        c = self._pcache.get(who)
-        if c is None:
-            c = self._pcache[who] = self.be.position(who)
-        return c
+    @staticmethod
+    def _reader(cache: dict, read: Callable) -> Callable:
+        """`read(who)`, once a period: the cached reading (the loop clears `cache`)."""
+        get = cache.get
 
-    def _force(self, who: str):
-        c = self._fcache.get(who)
-        if c is None:
-            c = self._fcache[who] = self.be.force(who)
-        return c
+        def reading(who: str):
+            c = get(who)
+            if c is None:
+                c = cache[who] = read(who)
+            return c
+
+        return reading
+
+    def _component(self, func: str, who: str, i: int, scale: float | None = None,
+                   against: tuple[Callable[[float, float], bool], float] | None = None) -> Callable[[], float]:
+        """One component of this period's reading of `func` (position or force) of `who`,
+        times `scale` if given, the cache read inline (one call a guard less); with
+        `against` = (test, number), the test of it against the number instead."""
+        cache, read = (self._pcache, self.be.position) if func == "position" else (self._fcache, self.be.force)
+        get = cache.get
+        if against is not None:
+            test, v = against
+            k = 1.0 if scale is None else scale
+
+            if scale is None:
+                def tested() -> bool:
+                    c = get(who)
+                    if c is None:
+                        c = cache[who] = read(who)
+                    return test(c[i], v)
+            else:
+                def tested() -> bool:
+                    c = get(who)
+                    if c is None:
+                        c = cache[who] = read(who)
+                    return test(c[i] * k, v)
+            return tested
+        if scale is None:
+            def comp() -> float:
+                c = get(who)
+                if c is None:
+                    c = cache[who] = read(who)
+                return c[i]
+        else:
+            def comp() -> float:
+                c = get(who)
+                if c is None:
+                    c = cache[who] = read(who)
+                return c[i] * scale
+        return comp
 
     # ------------------------------------------------------------------ expressions
     def compile(self, e: P.PExpr) -> Callable[[], float]:
@@ -203,14 +248,12 @@ class Interpreter:
         if func == "position":
             who = args[0]
             if idx is not None:
-                pos = self._pos
-                return lambda: pos(who)[idx]
+                return self._component("position", who, idx)
             return pick(lambda: self._pos(who))
         if func == "force":
             who = args[0]
             if idx is not None:
-                force = self._force
-                return lambda: force(who)[idx]
+                return self._component("force", who, idx)
             return pick(lambda: self._force(who))
         if func == "force_on":
             who, n = args[0], e.normal or (0.0, 0.0, 0.0)
@@ -218,8 +261,7 @@ class Interpreter:
             force = self._force
             along = [i for i, c in enumerate(n) if c]
             if len(along) == 1:  # a face normal along an axis: one component
-                i0, c0 = along[0], n[along[0]]
-                return lambda: force(who)[i0] * c0
+                return self._component("force", who, along[0], n[along[0]])
 
             def on() -> float:
                 f = force(who)
@@ -263,13 +305,27 @@ class Interpreter:
             if len(fs) == 2:
                 f0, f1 = fs
                 return lambda: f0() and f1()
-            return lambda: all(f() for f in fs)
+
+            def every() -> bool:
+                for f in fs:
+                    if not f():
+                        return False
+                return True
+
+            return every
         if k == "any":
             fs = [self.compile_cond(x) for x in c.items]
             if len(fs) == 2:
                 f0, f1 = fs
                 return lambda: f0() or f1()
-            return lambda: any(f() for f in fs)
+
+            def some() -> bool:
+                for f in fs:
+                    if f():
+                        return True
+                return False
+
+            return some
         if k == "arrived":
             # evaluated after the state's axes are set up: only those still on their way count
             keys = [(f, a) for f in (c.fingers or [*self.fingers, HAND]) for a in AXES]
@@ -277,10 +333,20 @@ class Interpreter:
             if len(moving) == 1:
                 ax0 = moving[0]
                 return lambda: ax0.arrived
-            return lambda: all(ax.arrived for ax in moving)
+
+            def arrived() -> bool:
+                for ax in moving:
+                    if not ax.arrived:
+                        return False
+                return True
+
+            return arrived
         if k == "compare":
             a = self.compile(c.left)
-            if c.right.kind == "const":  # the common case: a reading against a number
+            one = _one_component(c.left)
+            if c.right.kind == "const" and one is not None:  # the commonest: one reading's component against a number
+                raw = self._component(*one, against=(_OPERATOR[c.op], c.right.value))
+            elif c.right.kind == "const":  # a reading against a number
                 raw = _AGAINST[c.op](a, c.right.value)
             else:
                 b = self.compile(c.right)
@@ -557,8 +623,8 @@ class Interpreter:
         ticks = 0
         failure: str | None = None
         message = ""
-        self._pcache: dict = {}
-        self._fcache: dict = {}
+        self._pcache.clear()
+        self._fcache.clear()
         self._dither: dict = {}  # (finger, axis) -> (amplitude, frequency, t0): an insertion's up and down
         self._dirty: set = set()  # axes to send again this period
         try:
@@ -717,6 +783,26 @@ _AGAINST: dict[str, Callable[[Callable[[], float], float], Callable[[], bool]]] 
     "<": lambda a, v: lambda: a() < v, "<=": lambda a, v: lambda: a() <= v,
     "==": lambda a, v: lambda: a() == v, "!=": lambda a, v: lambda: a() != v,
 }
+
+
+_OPERATOR: dict[str, Callable[[float, float], bool]] = {
+    ">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le, "==": operator.eq, "!=": operator.ne,
+}
+
+
+def _one_component(e: P.PExpr) -> tuple[str, str, int, float | None] | None:
+    """(func, who, index, scale) when `e` is one component of a position or force reading
+    (``force(f).z``, ``force(f, face)`` on a face normal along an axis), else None."""
+    if e.kind != "measure":
+        return None
+    if e.func in ("position", "force") and e.component in AXIS_INDEX:
+        return e.func, e.args[0], AXIS_INDEX[e.component], None
+    if e.func == "force_on":
+        n = e.normal or (0.0, 0.0, 0.0)
+        along = [i for i, c in enumerate(n) if c]
+        if len(along) == 1:
+            return "force", e.args[0], along[0], n[along[0]]
+    return None
 
 
 def run_program(program: P.Program, backend: Backend, **kw) -> RunResult:

@@ -101,6 +101,7 @@ class MujocoBackend:
             raise ValueError(f"control period {control_period} s must be an integer multiple "
                              f"of the scene's timestep {scene.timestep} s")
         self._nsub = int(round(nsub))
+        self._one_step = self._nsub == 1 and not time_physics  # step() calls mj_step itself
         self._setup_channels()
         scene.bind(self.model, self.data)
         self._last_time = float(self.data.time)
@@ -324,7 +325,7 @@ class MujocoBackend:
         if self._ramps:
             self._advance_ramps()
         m, scene = self.model, self.scene
-        if self._nsub == 1 and not self._time_physics:
+        if self._one_step:
             scene.before_step(m, d)
             mujoco.mj_step(m, d)
             scene.after_step(m, d)
@@ -361,8 +362,11 @@ class MujocoBackend:
         if w[3] or w[4] or w[5]:
             raise BackendFault(f"MuJoCo found a bad state (NaN, inf or huge) before "
                                f"t={t:.4f} s and reset it", kind="simulation_unstable")
-        vmax = float(np.abs(self._qvel).max()) if self.model.nv else 0.0
-        if not vmax <= self.max_speed:  # also catches NaN
+        qvel, top = self._qvel, self.max_speed
+        if not len(qvel) or (qvel.max() <= top and -qvel.min() <= top):  # no allocation; NaN fails both
+            return
+        vmax = float(np.abs(qvel).max())
+        if not vmax <= top:  # also catches NaN
             raise BackendFault(f"speed {vmax:.3g} m/s or rad/s exceeds {self.max_speed} "
                                f"at t={t:.4f} s", kind="simulation_unstable")
 
