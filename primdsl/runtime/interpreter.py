@@ -362,12 +362,14 @@ class Interpreter:
         if hold <= 0:
             return raw
         since = [None]
+        enough = hold - 1e-9
 
         def held() -> bool:
             if raw():
+                t = self.t
                 if since[0] is None:
-                    since[0] = self.t
-                return self.t - since[0] >= hold - 1e-9
+                    since[0] = t
+                return t - since[0] >= enough
             since[0] = None
             return False
 

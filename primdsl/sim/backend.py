@@ -111,8 +111,11 @@ class MujocoBackend:
         self._t0 = 0.0
         self._now = 0.0  # seconds since start, as of the last step
         self._steps = 0
-        self._noise_block: list = []  # rows of per-finger noise (lists), drawn 1024 steps at a time
+        # per-finger noise, drawn 1024 steps at a time: the (1024, fingers, 3) block of draws
+        # flattened in its own order (no list per row); a step's row starts at row * _noise_row
+        self._noise_block: list = []
         self._noise_base = 0  # step number of the block's first row
+        self._noise_row = 3 * len(hand.fingers)
         self._viewer = self._open_viewer() if view else None
         self._realtime = realtime
         self._wall0 = 0.0
@@ -166,8 +169,8 @@ class MujocoBackend:
         for name, sname in self.layout.tip_sensors.items():
             self._sensor_adr[name] = int(m.sensor_adr[m.sensor(sname).id]) + 1  # skip "found"
         self._geom_id = {n: m.geom(g).id for n, g in self.layout.tip_geoms.items()}
-        # a sensing finger -> (address of its force in sensordata, its row in the noise)
-        self._read = {n: (adr, self._finger_index[n]) for n, adr in self._sensor_adr.items() if self._sensing.get(n)}
+        # a sensing finger -> (address of its force in sensordata, its offset in a row of the noise)
+        self._read = {n: (adr, 3 * self._finger_index[n]) for n, adr in self._sensor_adr.items() if self._sensing.get(n)}
         self._gain = m.actuator_gainprm
         self._bias = m.actuator_biasprm
         self._ctrl_pos = d.ctrl[a0:a0 + nc]
@@ -177,6 +180,8 @@ class MujocoBackend:
         self._geom_xpos = d.geom_xpos
         self._warnings = d.warning.number  # a live view of MuJoCo's warning counters
         self._qvel = d.qvel
+        self._nv = int(m.nv)
+        self._speed = np.empty(m.nv)  # the speed check's |qvel|
         # (finger, axis) -> (channel, base) of every finger axis with a joint or tendon of its own
         self._route = {(f, a): (i, self._base[i]) for f, chans in self._finger_ch.items() for a, i in chans.items()}
         self._origin3 = tuple(float(v) for v in self.origin)
@@ -362,10 +367,10 @@ class MujocoBackend:
         if w[3] or w[4] or w[5]:
             raise BackendFault(f"MuJoCo found a bad state (NaN, inf or huge) before "
                                f"t={t:.4f} s and reset it", kind="simulation_unstable")
-        qvel, top = self._qvel, self.max_speed
-        if not len(qvel) or (qvel.max() <= top and -qvel.min() <= top):  # no allocation; NaN fails both
+        if not self._nv:
             return
-        vmax = float(np.abs(qvel).max())
+        vmax = float(np.abs(self._qvel, out=self._speed).max())  # into a buffer: no allocation
+        top = self.max_speed
         if not vmax <= top:  # also catches NaN
             raise BackendFault(f"speed {vmax:.3g} m/s or rad/s exceeds {self.max_speed} "
                                f"at t={t:.4f} s", kind="simulation_unstable")
@@ -391,13 +396,13 @@ class MujocoBackend:
                 return (0.0, 0.0, 0.0)
             raise ValueError(f"unknown finger {finger!r}")
         adr, k = read
-        row = self._steps - self._noise_base
-        if not 0 <= row < len(self._noise_block):  # one draw per finger per step, in blocks
-            self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).tolist()
-            self._noise_base, row = self._steps, 0
+        j = (self._steps - self._noise_base) * self._noise_row + k
+        block = self._noise_block
+        if not 0 <= j < len(block):  # one draw per finger per step, in blocks
+            block = self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).ravel().tolist()
+            self._noise_base, j = self._steps, k
         fx, fy, fz = self._sensordata[adr:adr + 3].tolist()
-        nx, ny, nz = self._noise_block[row][k]
-        return (fx + nx, fy + ny, fz + nz)
+        return (fx + block[j], fy + block[j + 1], fz + block[j + 2])
 
     def position(self, finger: str) -> Vec3:
         if finger == HAND:
