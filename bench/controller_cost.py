@@ -8,7 +8,9 @@ fig6_minimal), keeping after every mj_step what the controller can read of the s
 with mj_step replaced by copying the recorded state in and the scene's per-step hooks
 left out, so the episode takes the same path tick by tick while the physics costs only
 the copy. It times the copy alone the same way and prints, per tick (us): the run, the
-copy, and their difference (the interpreter and the backend's Python), best of `reps`.
+copy, and their difference (the interpreter and the backend's Python), best of `reps`,
+in CPU time of the thread (`time.thread_time`: other processes' time on the core is not
+counted, though their effect on caches is).
 An episode lasts about 0.1 s of wall time this way, so the best of a few repeats is
 stable on a loaded machine where a full run/replay pair (`bench/replay.py`) is not.
 
@@ -78,7 +80,7 @@ def _fake_backend(p, seed: int, rows: list):
 
 
 def controller(p, seed: int, rows: list, ticks: int, profile: cProfile.Profile | None = None) -> float:
-    """Wall seconds of one run_program on the fake physics."""
+    """CPU seconds of this thread in one run_program on the fake physics."""
     import mujoco
 
     from primdsl.runtime.interpreter import run_program
@@ -89,25 +91,27 @@ def controller(p, seed: int, rows: list, ticks: int, profile: cProfile.Profile |
     try:
         if profile is not None:
             profile.enable()
+        t0 = time.thread_time()
         r = run_program(p.program, be, wall_limit=120.0)
+        cpu = time.thread_time() - t0
         if profile is not None:
             profile.disable()
     finally:
         mujoco.mj_step = real
     if r.ticks != ticks:
         raise SystemExit(f"the fake episode took {r.ticks} ticks, the real one {ticks}: not the same path")
-    return r.wall
+    return cpu
 
 
 def copy_only(p, seed: int, rows: list) -> float:
-    """Wall seconds of the copies alone, as the fake step does them."""
+    """CPU seconds of the copies alone, as the fake step does them."""
     be = _fake_backend(p, seed, rows)
     m, d = be.model, be.data
     fake = _Fake(rows)
-    t0 = time.perf_counter()
+    t0 = time.thread_time()
     for _ in range(len(rows)):
         fake(m, d)
-    return time.perf_counter() - t0
+    return time.thread_time() - t0
 
 
 def measure(which: str, seed: int, reps: int, profile_out: io.StringIO | None = None) -> dict:

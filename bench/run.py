@@ -13,7 +13,9 @@ Measures, each as a ratio of two timings taken in this run on this machine:
 * ``sim_overhead_ratio_cap`` / ``sim_overhead_ratio_towel``: wall of the interpreted episode
   over a bare mj_step replay of its recorded controls (`bench/cap.py`'s and
   `bench/towel.py`'s ``overhead``: `bench/replay.py`; per seed the best of three
-  interleaved run/replay pairs), summed over a few seeds (towel: fig6_minimal);
+  interleaved run/replay pairs), summed over a few seeds (towel: fig6_minimal); beside
+  it both parts in us per tick (the replay's, the run's excess over it), the spread of
+  every interleaved pair's own ratio (min, median, max) and the load average around it;
 * ``jobs_speedup``: trials per second of a cap sweep with ``jobs=2`` over ``jobs=1`` (the
   same seeds; the fork server already running, as after the first sweep of a process;
   the median of interleaved pairs), with what bounds it: how much slower a trial runs
