@@ -13,6 +13,8 @@ interleaved (run, replay, run, replay, ...), each on a fresh backend of the same
 
 ``replay`` = best run wall / best replay wall is the overhead ratio of `bench/run.py`:
 the best of a few interleaved repeats, because a shared machine only ever adds time.
+``cpu`` is the same ratio of the thread's CPU seconds (`time.thread_time`): on a loaded
+machine it leaves out the time other processes hold the core, which wall time does not.
 ``in_run`` divides a run's wall by the mj_step time measured inside it instead (the
 timer's own cost inflates it). ``replay_drift`` is how far the replay's final qpos is
 from the recorded run's.
@@ -59,14 +61,16 @@ def record(p: Plan, seed: int):
     return r, rec, ctrls, gains
 
 
-def replay(p: Plan, seed: int, ctrls: list, gains: dict):
-    """mj_step over the recorded ctrl with the scene's hooks: (wall seconds, final qpos)."""
+def replay(p: Plan, seed: int, ctrls: list, gains: dict, cpu: list | None = None):
+    """mj_step over the recorded ctrl with the scene's hooks: (wall seconds, final qpos);
+    the thread's CPU seconds appended to `cpu` if given."""
     import mujoco
 
     bare = backend(p, seed)
     bare.start()
     m, d, scene = bare.model, bare.data, bare.scene
     before, after, mj_step = scene.before_step, scene.after_step, mujoco.mj_step
+    c0 = time.thread_time()
     t0 = time.perf_counter()
     for i, c in enumerate(ctrls):
         g = gains.get(i)
@@ -77,7 +81,10 @@ def replay(p: Plan, seed: int, ctrls: list, gains: dict):
         before(m, d)
         mj_step(m, d)
         after(m, d)
-    return time.perf_counter() - t0, d.qpos.copy()
+    wall = time.perf_counter() - t0
+    if cpu is not None:
+        cpu.append(time.thread_time() - c0)
+    return wall, d.qpos.copy()
 
 
 def overhead(p: Plan, seed: int, reps: int = 3) -> dict[str, Any]:
@@ -89,17 +96,21 @@ def overhead(p: Plan, seed: int, reps: int = 3) -> dict[str, Any]:
     rec_r, rec, ctrls, gains = record(p, seed)
     inside = backend(p, seed, time_physics=True)
     timed = run_program(p.program, inside, wall_limit=120.0)
-    runs, replays = [], []
+    runs, replays, runs_cpu, replays_cpu = [], [], [], []
     drift = 0.0
     for _ in range(max(1, reps)):
-        r = run_program(p.program, backend(p, seed), wall_limit=120.0)
+        be = backend(p, seed)
+        c0 = time.thread_time()
+        r = run_program(p.program, be, wall_limit=120.0)
+        runs_cpu.append(time.thread_time() - c0)
         assert r.ticks == rec_r.ticks and r.failure == rec_r.failure, "the episode is not deterministic"
         runs.append(r.wall)
-        wall, qpos = replay(p, seed, ctrls, gains)
+        wall, qpos = replay(p, seed, ctrls, gains, replays_cpu)
         replays.append(wall)
         drift = max(drift, float(np.max(np.abs(qpos - rec.data.qpos))))
     run, rep = min(runs), min(replays)
     return {"seed": seed, "ticks": rec_r.ticks, "success": rec_r.success, "run_wall": run,
             "timed_wall": timed.wall, "mj_step_in_run": inside.physics_wall, "replay_wall": rep, "replay_drift": drift,
             "in_run": timed.wall / inside.physics_wall, "replay": run / rep,
-            "tick_us": (run - rep) / rec_r.ticks * 1e6, "runs": runs, "replays": replays}
+            "tick_us": (run - rep) / rec_r.ticks * 1e6, "runs": runs, "replays": replays,
+            "run_cpu": min(runs_cpu), "replay_cpu": min(replays_cpu), "cpu": min(runs_cpu) / min(replays_cpu)}

@@ -145,6 +145,9 @@ def sim_overhead(task: str, hand: str, seeds: list[int]) -> dict[str, Any]:
               "pairs": len(pairs)}
     return {"task": task, "hand": hand, "seeds": seeds, "run_wall_s": round(run, 4), "replay_wall_s": round(rep, 4),
             "pair_ratio_spread": spread, "load_before": load0, "load_after": _load(),
+            "cpu_ratio": round(sum(o["run_cpu"] for o in ov) / sum(o["replay_cpu"] for o in ov), 3),
+            "cpu_mj_step_us_per_tick": round(sum(o["replay_cpu"] for o in ov) / ticks * 1e6, 2),
+            "cpu_controller_us_per_tick": round(sum(o["run_cpu"] - o["replay_cpu"] for o in ov) / ticks * 1e6, 2),
             "ratio": round(run / rep, 3), "in_run_ratio": round(sum(o["timed_wall"] for o in ov) / sum(o["mj_step_in_run"] for o in ov), 3),
             "ticks": ticks, "mj_step_us_per_tick": round(rep / ticks * 1e6, 2),
             "controller_us_per_tick": round((run - rep) / ticks * 1e6, 2), "method": "bench/replay.py overhead(): best of 3 interleaved run/replay pairs per seed"}
@@ -337,7 +340,9 @@ def _spread(o: dict[str, Any]) -> str:
     if not sp:
         return ""
     return (f"; the {sp['pairs']} interleaved pairs' ratios {sp['min']:.2f} / {sp['median']:.2f} / {sp['max']:.2f} "
-            f"(min / median / max), load average {o['load_before'][0]} -> {o['load_after'][0]}")
+            f"(min / median / max), load average {o['load_before'][0]} -> {o['load_after'][0]}; in CPU time of the "
+            f"thread {o['cpu_ratio']:.2f}: {o['cpu_mj_step_us_per_tick']:.1f} us of physics and "
+            f"{o['cpu_controller_us_per_tick']:.1f} us of controller")
 
 
 def _seeds(o: dict[str, Any]) -> str:

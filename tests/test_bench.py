@@ -36,4 +36,7 @@ def test_the_benchmark_suite_runs_and_reports_every_ratio(tmp_path):
         assert cell["ci95"][0] <= cell["rate"] <= cell["ci95"][1]
     text = run.markdown(m)
     assert "| `jobs_speedup` |" in text and "| childproof_cap | utah_mit | default |" in text
+    oc = m["details"]["sim_overhead_cap"]  # both parts per tick, the pairs' spread, the CPU-time ratio
+    assert oc["pair_ratio_spread"]["min"] <= oc["pair_ratio_spread"]["median"] <= oc["pair_ratio_spread"]["max"]
+    assert oc["cpu_mj_step_us_per_tick"] > 0 and "interleaved pairs' ratios" in text and "in CPU time" in text
     json.dumps(m)
