@@ -11,7 +11,9 @@ if TYPE_CHECKING:  # pragma: no cover
 
 def finger_dict(need: FingerRequirement) -> dict:
     return {"fixed": need.fixed, "dof": need.dof, "plane": need.plane, "force_sensor": need.force_sensor,
-            "motion": need.motion, "reasons": [reason_dict(r) for r in need.reasons]}
+            "motion": need.motion, "axes": list(need.axes) if need.axes is not None else None,
+            "driven": list(need.driven) if need.driven is not None else None, "max_force": need.max_force,
+            "reasons": [reason_dict(r) for r in need.reasons]}
 
 
 def reason_dict(r: Reason) -> dict:

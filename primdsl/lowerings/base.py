@@ -3,7 +3,7 @@ function gets, and the one table `LOWERINGS` (see the package docstring)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Any, Callable, Protocol
 
 from .. import units as U
@@ -48,7 +48,7 @@ def quantity(name: str, dim: U.Dim, default: object, doc: str) -> ParamSpec:
     return ParamSpec(name, "quantity", dim, default, doc)
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class GraspInfo:
     """A grasp between fingers, for the acquisition states and the fixed-surface check."""
 
@@ -63,6 +63,7 @@ class GraspInfo:
     close_force: P.PExpr
     travel: float
     all_fingers: list[tuple[str, str, float]] = field(default_factory=list)
+    written: bool = False  # the task names the fixed finger (`fixed = f1`): the acquisition closes only the others
 
 
 class LowerContext(Protocol):

@@ -16,9 +16,18 @@ from .exprs import Typer
 from .scope import ENV, HAND, Scope
 
 
+#: settings of these dimensions must be positive (or not negative): code, zero allowed.
+#: A primitive's forces are magnitudes (the lowering gives them their direction).
+_SIGNS: dict[U.Dim, tuple[str, bool]] = {U.VELOCITY: ("V012", False), U.FORCE: ("V014", False), U.TIME: ("V013", True)}
+
+
 def _check_value(spec: ParamSpec, value: ir.Expr, typer: Typer, sink: Sink, where: str) -> None:
     if spec.kind == "quantity":
-        typer.expect(value, spec.dim, f"'{spec.name}'")  # type: ignore[arg-type]
+        sign = _SIGNS.get(spec.dim)  # type: ignore[arg-type]
+        if sign is None:
+            typer.expect(value, spec.dim, f"'{spec.name}'")  # type: ignore[arg-type]
+        else:
+            typer.expect_sign(value, spec.dim, f"'{spec.name}'", sign[0], zero_ok=sign[1])  # type: ignore[arg-type]
     elif spec.kind == VECTOR:
         t = typer.expr(value)
         if t.kind == "?":
@@ -137,7 +146,7 @@ def check_guard(g, scope: Scope, typer: Typer, sink: Sink, steps: dict[str, ir.S
     elif isinstance(g, ir.Then):
         target = g.target
     else:
-        typer.expect(g.duration, U.TIME, "a timeout")
+        typer.expect_sign(g.duration, U.TIME, "a timeout", "V013")
         target = g.target
         if target is None:
             return
@@ -156,7 +165,7 @@ def check_motion(m, scope: Scope, typer: Typer, sink: Sink, steps: dict[str, ir.
                 try:
                     unit_dim = U.parse_unit(m.point.unit).dim
                 except U.UnitError as exc:
-                    sink.error("U002", str(exc), m.point.span)
+                    sink.error(exc.code, str(exc), m.point.span)
                 if unit_dim is not None and unit_dim != U.LENGTH:
                     sink.error("U001", f"a point is in lengths, not {U.describe(unit_dim)}", m.point.span)
             for c in m.point.coords:
@@ -168,13 +177,13 @@ def check_motion(m, scope: Scope, typer: Typer, sink: Sink, steps: dict[str, ir.
                         sink.error("U001", f"expected a length, got {t.describe()}", c.span)
                 else:
                     typer.expect(c, U.LENGTH, "a coordinate")
-        typer.expect(m.speed, U.VELOCITY, "a speed")
+        typer.expect_sign(m.speed, U.VELOCITY, "a speed", "V012")
     elif isinstance(m, ir.Touch):
         if m.face not in scope.faces:
             sink.error("N003", f"unknown task face '{m.face}'{did_you_mean(m.face, scope.faces)}", m.span)
         if m.who == HAND:
             sink.error("A005", "touch moves a finger onto a face; the hand has no fingertip", m.span)
-        typer.expect(m.speed, U.VELOCITY, "a speed")
+        typer.expect_sign(m.speed, U.VELOCITY, "a speed", "V012")
     for g in m.guards:
         check_guard(g, scope, typer, sink, steps)
 
@@ -211,6 +220,8 @@ def run(scope: Scope, sink: Sink, typer: Typer) -> None:
         t = typer.expr(p.value)
         if t.kind not in ("q", "v", "b", "dir", "?"):
             sink.error("U001", f"parameter '{p.name}' must be a quantity, not {t.describe()}", p.value.span)
+        elif t.kind in ("q", "v"):
+            typer.finite(p.name, p.value, p.span)
     for face in task.faces:
         n = face.normal
         vals = [x.value for x in n.items if isinstance(x, ir.Number)]
@@ -222,6 +233,15 @@ def run(scope: Scope, sink: Sink, typer: Typer) -> None:
         sink.error("V010", f"plane '{task.plane}' must be xy, xz or yz", task.span)
     if task.initial is not None and task.initial not in scope.states:
         sink.error("N004", f"initial state '{task.initial}' is not a state{did_you_mean(task.initial, scope.states)}", task.span)
+    for lib in (*scope.libraries, task):  # a declared primitive's defaults, as its settings
+        for decl in lib.primitives:
+            prim = scope.primitives.get(decl.name)
+            if prim is None or prim.span is not decl.span:
+                continue  # not the one in force (declared twice, or a built-in's name)
+            for a in decl.props:
+                spec = prim.lowers.param(a.name)
+                if spec is not None and a.name in prim.defaults:
+                    _check_value(spec, a.value, typer, sink, decl.name)
     for s in task.settings:
         check_setting(s, scope, typer, sink, None)
     for st in task.states:
