@@ -13,7 +13,9 @@ Measures, each as a ratio of two timings taken in this run on this machine:
 * ``sim_overhead_ratio_cap`` / ``sim_overhead_ratio_towel``: wall of the interpreted episode
   over a bare mj_step replay of its recorded controls (`bench/cap.py`'s and
   `bench/towel.py`'s ``overhead``: `bench/replay.py`; per seed the best of three
-  interleaved run/replay pairs), summed over a few seeds (towel: fig6_minimal);
+  interleaved run/replay pairs), summed over a few seeds (towel: fig6_minimal); beside
+  it both parts in us per tick (the replay's, the run's excess over it), the spread of
+  every interleaved pair's own ratio (min, median, max) and the load average around it;
 * ``sim_overhead_ratio_cap_articulated``: the same for the cap on the articulated Allegro
   (`primdsl.sim.articulated`, with ``--tip-sensors``; three seeds, one with ``--quick``);
 * ``jobs_speedup``: trials per second of a cap sweep with ``jobs=2`` over ``jobs=1`` (the
@@ -139,10 +141,19 @@ def sim_overhead(task: str, hand: str, seeds: list[int], **plan_kw: Any) -> dict
     p = plan(TASKS[task], _hand(hand), **plan_kw)
     if p.problem is not None:
         return {"error": p.message}
+    load0 = _load()
     ov = [overhead(p, s) for s in seeds]
     run, rep = sum(o["run_wall"] for o in ov), sum(o["replay_wall"] for o in ov)
     ticks = sum(o["ticks"] for o in ov)
+    # every interleaved (run, replay) pair's ratio: how far one pair can be from the best-of
+    pairs = sorted(r / q for o in ov for r, q in zip(o["runs"], o["replays"]))
+    spread = {"min": round(pairs[0], 3), "median": round(statistics.median(pairs), 3), "max": round(pairs[-1], 3),
+              "pairs": len(pairs)}
     return {"task": task, "hand": hand, "seeds": seeds, "run_wall_s": round(run, 4), "replay_wall_s": round(rep, 4),
+            "pair_ratio_spread": spread, "load_before": load0, "load_after": _load(),
+            "cpu_ratio": round(sum(o["run_cpu"] for o in ov) / sum(o["replay_cpu"] for o in ov), 3),
+            "cpu_mj_step_us_per_tick": round(sum(o["replay_cpu"] for o in ov) / ticks * 1e6, 2),
+            "cpu_controller_us_per_tick": round(sum(o["run_cpu"] - o["replay_cpu"] for o in ov) / ticks * 1e6, 2),
             "ratio": round(run / rep, 3), "in_run_ratio": round(sum(o["timed_wall"] for o in ov) / sum(o["mj_step_in_run"] for o in ov), 3),
             "ticks": ticks, "mj_step_us_per_tick": round(rep / ticks * 1e6, 2),
             "controller_us_per_tick": round((run - rep) / ticks * 1e6, 2), "method": "bench/replay.py overhead(): best of 3 interleaved run/replay pairs per seed"}
@@ -335,7 +346,17 @@ def _us(o: dict[str, Any]) -> str:
     if "mj_step_us_per_tick" not in o:
         return "n/a"
     return (f"{o['mj_step_us_per_tick']:.1f} us of physics and {o['controller_us_per_tick']:.1f} us of "
-            f"controller per 1 ms tick, {o['ticks']} ticks")
+            f"controller per 1 ms tick, {o['ticks']} ticks" + _spread(o))
+
+
+def _spread(o: dict[str, Any]) -> str:
+    sp = o.get("pair_ratio_spread")
+    if not sp:
+        return ""
+    return (f"; the {sp['pairs']} interleaved pairs' ratios {sp['min']:.2f} / {sp['median']:.2f} / {sp['max']:.2f} "
+            f"(min / median / max), load average {o['load_before'][0]} -> {o['load_after'][0]}; in CPU time of the "
+            f"thread {o['cpu_ratio']:.2f}: {o['cpu_mj_step_us_per_tick']:.1f} us of physics and "
+            f"{o['cpu_controller_us_per_tick']:.1f} us of controller")
 
 
 def _seeds(o: dict[str, Any]) -> str:
