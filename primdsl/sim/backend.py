@@ -105,6 +105,11 @@ class MujocoBackend:
         self._setup_channels()
         scene.bind(self.model, self.data)
         self._last_time = float(self.data.time)
+        self._init_run_state(view, realtime)
+
+    def _init_run_state(self, view: bool, realtime: bool) -> None:
+        """What a run keeps from step to step (a subclass that builds its own model calls
+        this once the model is compiled and bound)."""
         self.overridden: dict[str, int] = {}
         self.ignored: dict[str, int] = {}
         self.state: str | None = None
@@ -115,7 +120,7 @@ class MujocoBackend:
         # flattened in its own order (no list per row); a step's row starts at row * _noise_row
         self._noise_block: list = []
         self._noise_base = 0  # step number of the block's first row
-        self._noise_row = 3 * len(hand.fingers)
+        self._noise_row = 3 * len(self.hand.fingers)
         self._viewer = self._open_viewer() if view else None
         self._realtime = realtime
         self._wall0 = 0.0

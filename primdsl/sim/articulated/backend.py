@@ -95,6 +95,7 @@ class ArticulatedBackend(MujocoBackend):
             raise ValueError(f"control period {control_period} s must be an integer multiple "
                              f"of the scene's timestep {scene.timestep} s")
         self._nsub = int(round(nsub))
+        self._one_step = self._nsub == 1 and not time_physics  # MujocoBackend.step calls mj_step itself
         self._setup_fingers()
         self._reach_homes()
         self._setup_channels()
@@ -107,20 +108,10 @@ class ArticulatedBackend(MujocoBackend):
         self._sample_workspace()
         scene.bind(self.model, self.data)
         self._last_time = float(self.data.time)
-        self.overridden: dict[str, int] = {}
-        self.ignored: dict[str, int] = {}
         self.unseen: dict[str, list[float]] = {}
         self.first_unseen: tuple | None = None  # (body, force, state, time) of the first above `unseen_force`
         self.first_conflict: tuple | None = None  # (axis, missing, state, time) of the first reach conflict
-        self.state: str | None = None
-        self._t0 = 0.0
-        self._now = 0.0
-        self._steps = 0
-        self._noise_block: list = []
-        self._noise_base = 0
-        self._viewer = self._open_viewer() if view else None
-        self._realtime = realtime
-        self._wall0 = 0.0
+        self._init_run_state(view, realtime)
 
     # ----------------------------------------------------------------- setup
     def _setup_fingers(self) -> None:
