@@ -401,7 +401,11 @@ class DryRun:
         outcome = "reached the goal" if r.success else f"ended in failure '{r.failure}' at {r.state}" + (f" ({r.span})" if r.span else "")
         lines += ["", f"{outcome} after {r.time:.3f} s, {len(r.transitions)} transitions" + (f": {r.message}" if r.message else "")]
         if r.values:
-            lines.append("sensed: " + ", ".join(f"{k} = {v:.4g}" for k, v in r.values.items()))
+            from . import units as U
+            from .lower.render import value, value_dims
+
+            dims = value_dims(self.program)
+            lines.append("sensed: " + ", ".join(f"{k} = {value(v, dims.get(k, U.NONE))}" for k, v in r.values.items()))
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -413,7 +417,9 @@ def _touches(story, state, program) -> str:
     parts = []
     for r in story.readings:
         if r.state == state.name and any(abs(x) > 0 for x in r.force):
-            parts.append(f"{r.finger} feels ({', '.join(f'{x:g}' for x in r.force)}) N")
+            from .lower.render import number
+
+            parts.append(f"{r.finger} feels ({', '.join(number(x, 6) for x in r.force)}) N")
     for s in story.searches:
         if s.state == state.name:
             parts.append(f"{s.finger} strokes a face with {len(s.gaps)} gaps")

@@ -12,11 +12,58 @@ from . import program as P
 from primdsl.names import AXES
 
 
+def number(x: float, digits: int = 4) -> str:
+    """`x` with `digits` significant digits, never `-0` (a negative value that rounds to
+    zero is shown as 0)."""
+    s = f"{x:.{digits}g}"
+    return s[1:] if s.startswith("-") and float(s) == 0 else s
+
+
 def _num(v: float, dim) -> str:
     x = U.from_si(v, dim)
     unit = U.unit_of(dim)
-    s = f"{x:.4g}"
+    s = number(x)
     return f"{s} {unit}" if unit else s
+
+
+_RESULT_DIMS = {"length": U.LENGTH, "force": U.FORCE}
+
+
+def value_dims(program: P.Program) -> dict[str, U.Dim]:
+    """The dimension of every value a program senses (`sense x0 = position(f2).x`), from its
+    expression; a primitive's result (`Search3.gap`) has the one the primitive library gives."""
+    from ..primitives import LOWERINGS
+
+    kinds = {a.action: a.kind for st in program.states for a in st.activities}
+    known: dict[str, U.Dim] = {}
+
+    def dim(e: P.PExpr) -> U.Dim:
+        if e.kind == "sensed":
+            return known.get(e.name, U.NONE)
+        if e.kind == "result":
+            low = LOWERINGS.get(kinds.get(e.action, ""))
+            return _RESULT_DIMS.get(low.results.get(e.name, "") if low else "", U.NONE)
+        if e.kind == "op" and e.op in ("+", "-", "neg", "abs", "min", "max"):
+            return next((d for d in map(dim, e.args) if d != U.NONE), U.NONE)
+        if e.kind == "op" and e.op in ("*", "/") and len(e.args) == 2:
+            a, b = e.args
+            if b.kind == "const":
+                return dim(a)
+            if a.kind == "const" and e.op == "*":
+                return dim(b)
+            return U.NONE
+        return _dim_of(e)
+
+    for _ in range(2):  # a sensed value may be made of one sensed later in the file
+        for st in program.states:
+            for s in st.senses:
+                known[s.name] = dim(s.value)
+    return known
+
+
+def value(v: float, dim) -> str:
+    """An SI value in the task's units with its unit (`-0.49 mm`), never `-0`."""
+    return _num(v, dim)
 
 
 def expr(e: P.PExpr | None, dim=U.NONE, signed: bool = False) -> str:
