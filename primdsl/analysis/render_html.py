@@ -33,6 +33,9 @@ ul.reasons { margin: 0.2em 0 0.8em 0; } ul.reasons li { margin: 0.1em 0; }
 .req { font-weight: bold; } .muted { color: #666; } .tag { color: #666; font-size: 0.85em; }
 .graph { overflow-x: auto; border: 1px solid #ddd; padding: 0.5em; }
 .graph svg { max-width: 100%; height: auto; }
+table.feasibility td, table.feasibility tbody th { white-space: nowrap; }
+table.feasibility td.unmet { white-space: normal; border-top: none; padding-left: 1.5em; }
+table.feasibility tr.has-unmet > * { border-bottom: none; }
 """
 
 
@@ -110,9 +113,9 @@ def _matrix(rep: "Report") -> list[str]:
     fingers = rep.table.fingers
     req = rep.requirements
     head = "".join(f"<th>{_e(f)}<br><span class='tag'>{_e(describe(req.fingers[f]))}</span></th>" for f in fingers)
-    out = ["<h2>Feasibility</h2>", "<table>",
+    out = ["<h2>Feasibility</h2>", '<table class="feasibility">',
            f"<thead><tr><th>hand</th><th>feasible</th><th>independent fingers<br><span class='tag'>needs "
-           f"{req.independent_fingers}</span></th>{head}<th>independent pairs</th><th>unmet, and what would fit</th>"
+           f"{req.independent_fingers}</span></th>{head}<th>independent pairs</th>"
            "</tr></thead>", "<tbody>"]
     for f in rep.feasibility:
         by = unmet_by(f, fingers)
@@ -126,10 +129,16 @@ def _matrix(rep: "Report") -> list[str]:
         notes += [f"<li class='muted'>{_e(x)}</li>" for x in f.notes]
         verdict = '<td class="yes">yes</td>' if f.feasible else '<td class="no">no</td>'
         listing = '<ul class="reasons">' + "".join(notes) + "</ul>" if notes else ""
-        out.append(f"<tr><th>{_e(f.hand)}</th>{verdict}{''.join(cells)}<td>{listing}</td></tr>")
+        # what is unmet, and what would fit, in a row of its own under the hand's: the whole
+        # table's width, so that a failing hand's row is a few lines, not a narrow column
+        cls = " class='has-unmet'" if listing else ""
+        out.append(f"<tr{cls}><th>{_e(f.hand)}</th>{verdict}{''.join(cells)}</tr>")
+        if listing:
+            out.append(f"<tr class='unmet'><td class='unmet' colspan='{len(cells) + 2}'>{listing}</td></tr>")
     out += ["</tbody>", "</table>",
             '<p class="muted">Finger columns give the hand finger each task finger maps to (the near miss for a hand '
-            "that does not fit); &#10007; marks an unmet requirement (hover for the reason).</p>"]
+            "that does not fit); &#10007; marks an unmet requirement (hover for the reason); under a hand that does not fit, "
+            "what is unmet and what would fit.</p>"]
     return out
 
 

@@ -71,7 +71,7 @@ class _Structure(HTMLParser):
 
     def handle_starttag(self, tag, attrs):
         self.seen[tag] = self.seen.get(tag, 0) + 1
-        if tag == "td" and dict(attrs).get("colspan", "1") != "1":
+        if tag == "td" and dict(attrs).get("colspan", "1") != "1" and dict(attrs).get("class") != "unmet":
             self.colspans.append(dict(attrs)["colspan"])
         if tag not in self.VOID:
             self.stack.append(tag)
@@ -103,7 +103,8 @@ def test_html_report_is_one_self_contained_file(towel) -> None:
                    "f1: fixed to the palm (0 DOF), force sensor", "f2: 2 DOF in the x-z plane, force sensor",
                    "Press can be realised by arm motion", "yaskawa_4f", "franka_hand", "stack_not_found"):
         assert needle in text, needle
-    rows = html.split("<h2>Feasibility</h2>")[1].split("</table>")[0].count("<tr>") - 1
+    feasibility = html.split("<h2>Feasibility</h2>")[1].split("</table>")[0]
+    rows = feasibility.count("<tr>") + feasibility.count("<tr class='has-unmet'>") - 1
     assert rows == len(load_profiles())
 
 
