@@ -65,3 +65,27 @@ def edge_text(e: Edge) -> str:
     """An edge's label with its bound, as the writers show it."""
     bound = f"at most {e.bound}" if e.bound is not None else ""
     return "\n".join(x for x in (e.label, bound) if x)
+
+
+def failures_per_source(g: Graph) -> Graph:
+    """The graph as drawn: every failure edge ends in a copy of its failure of its own, so
+    that each state's failures sit under it and the timeouts of many states into one
+    failure can be told apart (failures grouped per source). A copy's id is
+    ``failure@source``; its label, the failure's name. A failure no edge enters is kept."""
+    fails = {n.id: n for n in g.nodes if n.kind == "failure"}
+    nodes = [n for n in g.nodes if n.kind != "failure"]
+    edges = []
+    entered = set()
+    for e in g.edges:
+        f = fails.get(e.target)
+        if f is None or e.kind != "failure":
+            edges.append(e)
+            continue
+        entered.add(f.id)
+        cid = f"{f.id}@{e.source}"
+        nodes.append(Node(id=cid, label=f.label, detail=f.detail, kind="failure", tooltip=f.tooltip))
+        edges.append(Edge(source=e.source, target=cid, label=e.label, kind=e.kind, bound=e.bound))
+    nodes += [n for n in g.nodes if n.kind == "failure" and n.id not in entered]
+    # a failure some edge enters that is not a failure edge (a guard into it) keeps its node
+    nodes += [fails[e.target] for e in edges if e.target in fails and fails[e.target] not in nodes]
+    return Graph(name=g.name, title=g.title, nodes=tuple(nodes), edges=tuple(edges))

@@ -110,7 +110,7 @@ def test_html_report_is_one_self_contained_file(towel) -> None:
 
 def test_svg_is_well_formed_and_inside_its_view_box() -> None:
     for name in ("towel_picking", "childproof_cap", "lighter"):
-        svg = to_svg(task_graph(api.load(TASKS / f"{name}.prim")))
+        svg = to_svg(task_graph(api.load(TASKS / f"{name}.prim")), "builtin")  # dot translates its coordinates
         root = minidom.parseString(svg).documentElement
         _, _, width, height = map(float, root.getAttribute("viewBox").split())
         for tag in ("rect", "polygon"):
