@@ -43,7 +43,14 @@ def _lowered(doc: Document) -> Document:
     from .diagnostics import sort_key
     from .lower import lower_task
 
-    doc.program, found = lower_task(doc.scope)
+    program, found = lower_task(doc.scope)
+    if program is not None:
+        from .runtime.activities import check_activities
+
+        unknown = check_activities(program)  # K009: an activity no run-time activity runs
+        if unknown:
+            program, found = None, [*found, *unknown]
+    doc.program = program
     doc.lowered = True
     doc.diagnostics.extend(found)
     doc.diagnostics.sort(key=sort_key)

@@ -12,7 +12,7 @@ from ..records import record
 
 from .. import ir
 from ..diagnostics import Note, Sink
-from ..primitives import BUILTINS, DECL_PROPS, LOWERINGS, PrimitiveDef
+from ..primitives import BUILTINS, DECL_PROPS, LOWERINGS, PrimitiveDef, find_lowering
 from ..names import ENV, HAND
 
 
@@ -90,7 +90,10 @@ def primitive_from_decl(decl: ir.PrimitiveDecl, sink: Sink) -> PrimitiveDef:
     if motion not in ("none", "line", "plane", "space"):
         sink.error("V004", f"motion '{motion}' must be none, line, plane or space", seen["motion"].value.span)
         motion = "none"
-    low = LOWERINGS[lowering]
+    low = find_lowering(lowering)
+    if isinstance(low, str):  # announced by a package, and its entry point cannot be loaded
+        sink.error("V003", low, seen["lowers"].value.span)
+        lowering, low = "none", LOWERINGS.get("none")
     for a in decl.props:
         if a.name not in DECL_PROPS and low.param(a.name) is None:
             from ..diagnostics import did_you_mean
