@@ -13,7 +13,7 @@ import json
 import sys
 from typing import Any
 
-from .common import EXIT_ERRORS as EXIT_FAIL, EXIT_OK, EXIT_USAGE
+from .common import EXIT_ERRORS as EXIT_FAIL, EXIT_OK, EXIT_USAGE, missing_extra
 
 
 def configure(r: argparse.ArgumentParser) -> None:
@@ -50,6 +50,11 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1:
         print("primdsl run: --trials must be at least 1", file=sys.stderr)
         return EXIT_USAGE
+    if args.plot:
+        from primdsl.sim.plot import have_matplotlib
+
+        if not have_matplotlib():
+            return missing_extra("--plot", "plot", "matplotlib")
     jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
     if args.view:
         jobs = 1
@@ -115,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
         if args.trace:
             print(f"trace: {args.trace}")
         if args.out:
-            print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, plots")
+            print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, report.html, plots")
     else:
         print(json.dumps(summary.to_dict(), indent=2))
     return EXIT_OK if summary.successes == summary.trials else EXIT_FAIL

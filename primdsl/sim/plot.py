@@ -24,22 +24,51 @@ def _pyplot() -> Any:
     return plt
 
 
-def save_plot(path: str | Path, summary: Any, *, width: float = 9.0, height: float = 7.0) -> Path:
-    """Draw the summary's trials with its scene kit's plot and write `path` (PNG, SVG, PDF
-    by suffix). Returns the path."""
+def have_matplotlib() -> bool:
+    """Whether the ``[plot]`` extra (matplotlib) is installed."""
+    import importlib.util
+
+    return importlib.util.find_spec("matplotlib") is not None
+
+
+def _figure(summary: Any, kind: str, width: float, height: float) -> Any:
     from primdsl.sim.scenes import kit
 
     plt = _pyplot()
     fig = plt.figure(figsize=(width, height), layout="constrained")
-    k = kit(summary.scene)
-    draw = getattr(k, "plot", None) or plot_forces
-    draw(fig, summary.results, summary)
-    n, ok = summary.trials, summary.successes
-    fig.suptitle(f"{summary.task} on {summary.hand}: {ok}/{n} succeeded", fontsize=11)
+    if kind == "scene":
+        draw = getattr(kit(summary.scene), "plot", None) or plot_forces
+        draw(fig, summary.results, summary)
+        n, ok = summary.trials, summary.successes
+        fig.suptitle(f"{summary.task} on {summary.hand}: {ok}/{n} succeeded", fontsize=11)
+    else:
+        plot_forces(fig, summary.results, summary)
+        tr = first_series(summary.results)
+        if tr is not None:
+            fig.suptitle(f"{summary.task} on {summary.hand}, seed {tr.seed}: fingertip forces", fontsize=11)
+    return fig
+
+
+def save_plot(path: str | Path, summary: Any, *, width: float = 9.0, height: float = 7.0) -> Path:
+    """Draw the summary's trials with its scene kit's plot and write `path` (PNG, SVG, PDF
+    by suffix). Returns the path."""
+    fig = _figure(summary, "scene", width, height)
     out = Path(path)
     fig.savefig(out, dpi=120)
-    plt.close(fig)
+    _pyplot().close(fig)
     return out
+
+
+def figure_png(summary: Any, kind: str = "scene", *, width: float = 11.0, height: float = 7.5) -> bytes:
+    """A figure of the summary as PNG bytes: ``scene`` (the scene kit's plot, as `save_plot`)
+    or ``trace`` (`plot_forces`: the recorded trial's fingertip forces over time)."""
+    import io
+
+    fig = _figure(summary, kind, width, height)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    _pyplot().close(fig)
+    return buf.getvalue()
 
 
 def state_spans(marks: list[Any], t_end: float) -> list[tuple[float, float, str]]:
@@ -67,9 +96,13 @@ def plot_forces(fig: Any, trials: list[Any], summary: Any) -> None:
     for ax, f in zip(axes, s["fingers"]):
         for i, name in enumerate("xyz"):
             ax.plot(s["t"], [v[i] for v in s["force"][f]], lw=0.7, label=f"f{name}")
-        for k, (a, b, _) in enumerate(state_spans(tr.marks, s["t"][-1] if s["t"] else 0.0)):
+        spans = state_spans(tr.marks, s["t"][-1] if s["t"] else 0.0)
+        for k, (a, b, name) in enumerate(spans):
             if k % 2:
                 ax.axvspan(a, b, color="0.9", lw=0)
+            if ax is axes[0] and len(spans) <= 24:  # the states' names over the top panel
+                ax.text((a + b) / 2, 1.01, name, transform=ax.get_xaxis_transform(), ha="center", va="bottom",
+                        fontsize=6, rotation=60)
         ax.set_ylabel(f"{f} force (N)")
         ax.legend(loc="upper right", fontsize=7)
     axes[-1].set_xlabel("time (s)")

@@ -164,7 +164,8 @@ def plot(fig: Any, trials: list[Any], summary: Any) -> None:
                            ls="-" if g == top else "--")
         a2.set_xlabel("time (s)")
         a2.set_ylabel(f"contact force {s['axis']} (N)")
-        a2.set_title("contact force into the back side (gaps: red = the last concave)", fontsize=9)
+        a2.set_title("contact force while finger 2 strokes the back side\n(lines: where it passed a concave; red: the last)",
+                     fontsize=9)
         z = [(v + s["stroke0"]) * mm for v in s["stroke"]]
         a3.plot(z, s["force"], lw=0.4, color="0.6", label="force")
         if s["grid"]:
@@ -177,7 +178,8 @@ def plot(fig: Any, trials: list[Any], summary: Any) -> None:
         a3.set_xlabel(f"stroke position {s['stroke_axis']} (mm, task frame)")
         a3.set_ylabel("contact force (N)")
         a3.legend(loc="upper right", fontsize=7)
-        a3.set_title("force over the stroke: the concaves are the gaps", fontsize=9)
+        a3.set_title("the force over the stroke, a concavo-convex pattern: the concaves are the gaps;\n"
+                     "the last concave is the gap between the top and lower towels", fontsize=9)
     xs, ys, ok = [], [], []
     for t in trials:
         gap, true = t.values.get("gap_z"), (t.marks[0].truth.get("top_gap_z") if t.marks else None)
