@@ -19,7 +19,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
-CELLS = [("towel_picking", "fig6_minimal"), ("towel_picking", "yaskawa_4f"), ("childproof_cap", "utah_mit")]
+CELLS = [("towel_picking", "yaskawa_4f"), ("towel_picking", "fig6_minimal"), ("childproof_cap", "utah_mit")]
 
 
 def cell(task: str, hand: str, faults: str, trials: int) -> dict:

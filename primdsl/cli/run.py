@@ -113,6 +113,9 @@ def run(args: argparse.Namespace) -> int:
         from primdsl.sim.sweep import write_out
 
         write_out(args.out, summary, report)
+        from primdsl.sim.report_page import write_report
+
+        write_report(args.out, summary, stills=getattr(args, "stills", None))
     if text:
         print(report)
         if args.plot:

@@ -88,7 +88,7 @@ def _scene_caption(summary: Summary) -> str:
         from .plot import plot_forces
 
         doc = inspect.getdoc(plot_forces) or ""
-    return " ".join(doc.split("\n\n")[0].split())
+    return " ".join(doc.split("\n\n")[0].replace("``", "").split())
 
 
 def _example(r: TrialResult, stills: str | Path | None) -> str:

@@ -67,7 +67,7 @@ class RigGains:
     tip_kp: float = 2000.0
     tip_kv: float = 60.0
     tip_force_damping: float = 2.0
-    tip_solref: tuple[float, float] = (0.03, 1.0)
+    tip_solref: tuple[float, float] = (0.02, 2.0)
     tip_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
     default_palm_force_limit: float = 200.0  # N, actuator force range of an arm axis
     default_tip_force_limit: float = 40.0  # N, when SimFinger.max_force is None

@@ -281,9 +281,8 @@ def run_parallel(p: "Plan", seed: int, trials: int, jobs: int, *,
 
 
 # ---------------------------------------------------------------------- --out DIR
-def write_out(out: str | Path, summary: "Summary", text: str, stills: str | Path | None = None) -> list[Path]:
-    """Write the sweep's files into `out` (created), the report page ``report.html``
-    (`primdsl.sim.report_page`) with them; returns the paths written."""
+def write_out(out: str | Path, summary: "Summary", text: str) -> list[Path]:
+    """Write the sweep's files into `out` (created); returns the paths written."""
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     written = []
@@ -307,9 +306,6 @@ def write_out(out: str | Path, summary: "Summary", text: str, stills: str | Path
     path = d / "summary.txt"
     path.write_text(text + "\n", encoding="utf-8")
     written.append(path)
-    from primdsl.sim.report_page import write_report
-
-    written.append(write_report(d, summary, stills=stills))
     return written
 
 

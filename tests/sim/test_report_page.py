@@ -51,7 +51,7 @@ def test_report_page(tmp_path):
     (stills / "seed_4.png").write_bytes(PNG)
     (stills / "seed_14.png").write_bytes(b"not this one")
     summary = run_trials(plan(task, UTAH), 4, 2, record="first")
-    html = (write_report(tmp_path / "out", summary, stills=stills)).read_text(encoding="utf-8")
+    html = write_report(tmp_path / "out", summary, stills=stills).read_text(encoding="utf-8")
     page = _Page()
     page.feed(html)
     text = " ".join(page.text)
