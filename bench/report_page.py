@@ -1,7 +1,8 @@
 """The report page of `primdsl run --out` in a real headless browser, at 1400 px.
 
     python bench/report_page.py [--task tasks/towel_picking.prim] [--hand fig6_minimal] [--trials 3]
-                                [--faults default] [--out bench/out/report_page] [--json FILE] [--browser chromium]
+                                [--faults default] [--stills] [--out bench/out/report_page] [--json FILE]
+                                [--browser chromium]
 
 Runs the trials with ``--out``, opens ``report.html`` in headless Chromium (a new profile,
 no network, no GPU), takes a screenshot (``report.png`` beside the page, to look at) and
@@ -68,21 +69,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--faults", default="default")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "out" / "report_page")
     ap.add_argument("--json", type=Path, help="also write the measures and checks here")
+    ap.add_argument("--stills", action="store_true", help="capture the first trial's stills (run --stills)")
     ap.add_argument("--browser", default=shutil.which("chromium") or shutil.which("chromium-browser") or "chromium")
     a = ap.parse_args(argv)
     subprocess.run([sys.executable, "-m", "primdsl", "run", a.task, "--hand", a.hand, "--trials", str(a.trials),
-                    "--faults", a.faults, "--out", str(a.out), "--no-progress", "-q"], cwd=ROOT, check=False)
+                    "--faults", a.faults, "--out", str(a.out), "--no-progress", "-q", *(["--stills"] if a.stills else [])],
+                   cwd=ROOT, check=False)
     page = a.out / "report.html"
     m, shot = measure(page, a.browser)
     checks = {
         "no horizontal scroll": m["page_width"] <= m["window_width"],
-        "every image loaded": all(i["loaded"] for i in m["images"]) and len(m["images"]) >= 2,
+        "every image loaded": all(i["loaded"] for i in m["images"]) and len(m["images"]) >= 2 + (2 if a.stills else 0),
         "images inside the text column": all(m["body_left"] - 1 <= i["left"] and i["right"] <= m["body_right"] + 1
                                              for i in m["images"]),
         "failure table inside the window": m["failure_table"] is None or m["failure_table"]["right"] <= m["window_width"],
         "summary with its Wilson interval": "Wilson interval" in m["summary"],
     }
-    res = {"task": Path(a.task).name, "hand": a.hand, "trials": a.trials, "faults": a.faults, "measures": m,
+    res = {"task": Path(a.task).name, "hand": a.hand, "trials": a.trials, "faults": a.faults, "stills": a.stills,
+           "measures": m,
            "checks": checks}
     print(json.dumps({**res, "page": str(page), "screenshot": str(shot)}, indent=1))
     if a.json:

@@ -8,8 +8,11 @@ figure (the scene kit's ``plot``: the paper's Fig. 4 for the towel); and the rec
 trial's trace as a plot (fingertip forces over time, the program states as bands).
 
 Figures need matplotlib (the ``[plot]`` extra); without it the page says so in their
-place and is written all the same. A still of a trial is the first image (PNG, JPEG) in
-the stills folder whose name holds the trial's seed as a number of its own
+place and is written all the same. Stills: with ``--stills`` the run captures its first
+trial (`primdsl.sim.render.Capture`: a still per state entered and one at the verdict,
+listed in `Summary.frames`); the page shows them under the trace, and a failure example
+that is that trial shows its verdict still. Any other trial's still is the first image
+(PNG, JPEG) in the stills folder whose name holds its seed as a number of its own
 (``seed_12.png``, ``0012-grasp.jpg``).
 """
 from __future__ import annotations
@@ -35,10 +38,13 @@ td.n { text-align: right; white-space: nowrap; }
 .ok { color: #1b7a2e; font-weight: bold; } .bad { color: #b22222; font-weight: bold; }
 figure { margin: 1em 0; } figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { color: #555; font-size: 0.92em; margin-top: 0.3em; }
+.stills { display: grid; grid-template-columns: repeat(auto-fill, minmax(15em, 1fr)); gap: 0.8em; }
+.stills figure { margin: 0; } img.thumb { width: 100%; height: auto; border: 1px solid #ddd; }
 img.still { max-width: 24em; height: auto; border: 1px solid #ddd; display: block; margin-top: 0.4em; }
 """
 
 _IMAGE = (".png", ".jpg", ".jpeg")
+MAX_STILLS = 16  # stills of the captured trial on the page (the verdict's always among them)
 
 
 def _e(text: object) -> str:
@@ -91,7 +97,18 @@ def _scene_caption(summary: Summary) -> str:
     return " ".join(doc.split("\n\n")[0].replace("``", "").split())
 
 
-def _example(r: TrialResult, stills: str | Path | None) -> str:
+def _captured(summary: Summary) -> list[dict]:
+    """The stills the run captured of its first trial (`Summary.frames`), those on disk."""
+    frames = getattr(summary, "frames", None) or {}
+    return [st for st in frames.get("stills") or [] if Path(st.get("path", "")).is_file()]
+
+
+def _img(path: Path, cls: str, alt: str) -> str:
+    kind = "jpeg" if path.suffix.lower() in (".jpg", ".jpeg") else "png"
+    return f'<img class="{cls}" alt="{_e(alt)}" src="{_data_uri(path.read_bytes(), kind)}">'
+
+
+def _example(r: TrialResult, stills: str | Path | None, summary: Summary) -> str:
     parts = [f"seed <b>{r.seed}</b>"]
     if r.state:
         parts.append(f"in state <code>{_e(r.state)}</code>")
@@ -102,10 +119,13 @@ def _example(r: TrialResult, stills: str | Path | None) -> str:
         text += f": {_e(r.detail)}"
     if r.physics and r.physics != r.failure:
         text += f" <span class='muted'>(the physics: {_e(r.physics)})</span>"
-    still = find_still(stills, r.seed)
+    captured = _captured(summary)
+    still = None
+    if captured and summary.results and r.seed == summary.results[0].seed:
+        still = Path(captured[-1]["path"])  # the verdict's still of the captured trial
+    still = still or find_still(stills, r.seed)
     if still is not None:
-        kind = "jpeg" if still.suffix.lower() in (".jpg", ".jpeg") else "png"
-        text += f'<img class="still" alt="still of seed {r.seed}" src="{_data_uri(still.read_bytes(), kind)}">'
+        text += _img(still, "still", f"still of seed {r.seed}")
     return text
 
 
@@ -138,7 +158,7 @@ def report_html(summary: Summary, *, stills: str | Path | None = None) -> str:
             rs = [r for r in summary.results if not r.success and r.failure == cls]
             shown = ", ".join(str(r.seed) for r in rs[:12]) + (", ..." if len(rs) > 12 else "")
             out.append(f"<tr><td><code>{_e(cls)}</code></td><td class='n'>{count}</td><td class='n'>{_pct(count / n)}</td>"
-                       f"<td>{_e(shown)}</td><td>{_example(rs[0], stills)}</td></tr>")
+                       f"<td>{_e(shown)}</td><td>{_example(rs[0], stills, summary)}</td></tr>")
         out += ["</tbody>", "</table>"]
     scene, trace, why = _figures(summary)
     recorded = next((r for r in summary.results if r.series), None)
@@ -157,6 +177,17 @@ def report_html(summary: Summary, *, stills: str | Path | None = None) -> str:
         out.append("<p class='muted'>no trial was recorded</p>")
     else:
         out.append(f"<p class='muted'>{_e(why)}</p>")
+    captured = _captured(summary)
+    if captured:
+        first = summary.results[0].seed if summary.results else 0
+        shown = captured if len(captured) <= MAX_STILLS else captured[:MAX_STILLS - 1] + captured[-1:]
+        out += [f"<h2>Stills of seed {first}</h2>", '<div class="stills">']
+        for st in shown:
+            out.append(f"<figure>{_img(Path(st['path']), 'thumb', 'still at ' + str(st.get('state')))}"
+                       f"<figcaption>{_e(st.get('state'))}, {float(st.get('t', 0.0)):.2f} s</figcaption></figure>")
+        out.append("</div>")
+        if len(captured) > len(shown):
+            out.append(f"<p class='muted'>{len(captured) - len(shown)} more stills in the stills folder</p>")
     out += ["</body>", "</html>"]
     return "\n".join(out) + "\n"
 

@@ -178,8 +178,8 @@ def plot(fig: Any, trials: list[Any], summary: Any) -> None:
         a3.set_xlabel(f"stroke position {s['stroke_axis']} (mm, task frame)")
         a3.set_ylabel("contact force (N)")
         a3.legend(loc="upper right", fontsize=7)
-        a3.set_title("the force over the stroke, a concavo-convex pattern: the concaves are the gaps;\n"
-                     "the last concave is the gap between the top and lower towels", fontsize=9)
+        a3.set_title("force over the stroke: a concavo-convex pattern, the concaves are\n"
+                     "the gaps; the last is the gap between the top and lower towels", fontsize=9)
     xs, ys, ok = [], [], []
     for t in trials:
         gap, true = t.values.get("gap_z"), (t.marks[0].truth.get("top_gap_z") if t.marks else None)
