@@ -69,11 +69,12 @@ class MujocoBackend:
     follows_ramps = True
 
     def __init__(self, scene: Scene, hand: SimHand, seed: int, noise: float | None = None,
-                 control_period: float = 0.001, *, gains: RigGains = RigGains(),
+                 control_period: float = 0.001, *, gains: RigGains | None = None,
                  view: bool = False, realtime: bool = False, trace: TraceHook | None = None,
                  max_speed: float = 100.0, speed_check_every: int = 8,
                  park_offset: tuple[float, float, float] = (0.0, 0.0, 0.03),
                  time_physics: bool = False) -> None:
+        gains = gains or getattr(scene, "rig_gains", None) or RigGains()  # a scene may choose its tips' contact
         self.scene, self.hand, self.gains = scene, hand, gains
         self.control_period = float(control_period)
         self.noise = float(noise if noise is not None else getattr(scene, "sensor_noise", 0.01))

@@ -7,10 +7,10 @@
 * one fingertip per `SimFinger`: a body on the palm at `home` with one slide joint per
   axis in `axes` (a finger with no axes is a geom welded to the palm: a fixed finger),
   gravity-compensated, with armature so that a light tip stays stiff in its contacts;
-  a sphere or capsule tip geom (capsule along `tip_axis`) with soft, overdamped tip
-  contact parameters (priority 1, solref 0.02/2, solimp 0.95/0.99/0.001: a stiffer or
-  less damped tip bounces off the towel's back side during the Search stroke, its
-  contact opening for a tick about every 8 ms; bench/tip_contact.py counts it), contype and
+  a sphere or capsule tip geom (capsule along `tip_axis`) with the towel notes' tip
+  contact parameters (priority 1, solref 0.004/1, solimp 0.95/0.99/0.001; a scene may
+  choose others: its `rig_gains`, as the towel stack's softer, overdamped tips),
+  contype and
   conaffinity 3 (bit 2 is for scene geoms that only fingertips may touch);
 * per slide joint (a *channel*), a `position` actuator and a `motor` actuator. All
   position actuators come first in the actuator list, then all motors, in channel
@@ -69,7 +69,7 @@ class RigGains:
     tip_kp: float = 2000.0
     tip_kv: float = 60.0
     tip_force_damping: float = 2.0
-    tip_solref: tuple[float, float] = (0.02, 2.0)
+    tip_solref: tuple[float, float] = (0.004, 1.0)
     tip_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
     default_palm_force_limit: float = 200.0  # N, actuator force range of an arm axis
     default_tip_force_limit: float = 40.0  # N, when SimFinger.max_force is None

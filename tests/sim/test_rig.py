@@ -86,15 +86,12 @@ def test_f_mode_applies_the_commanded_force_against_the_wall():
     cmd(b, "f2", "x", "f", force=1.5)
     run(b, 0.8)
     assert b.force("f2")[0] == pytest.approx(1.5, abs=0.03)
-    # at the wall (tip radius 4 mm); the soft, overdamped tip contact sinks in under 1.5 mm at 1.5 N
-    sink = b.position("f2")[0] - (WALL_X - 0.004)
-    assert 0.0 < sink < 1.5e-3
+    assert b.position("f2")[0] == pytest.approx(WALL_X - 0.004, abs=5e-4)  # tip radius 4 mm
 
 
 def test_i_mode_complies_around_its_target():
     """Impedance K 100 N/m, reference 0.5 N: free, it settles at x_d + F/K; against the wall
-    with x_d 10 mm behind the face it pushes 0.5 + 100 * (x_d - x): 1.5 N less what the soft
-    tip sinks into the wall."""
+    with x_d 10 mm behind the face it pushes 0.5 + 100 * 0.01 = 1.5 N."""
     b = backend()
     cmd(b, "f2", "x", "i", position=0.0, stiffness=100.0, damping=20.0, force=0.5)
     run(b, 1.5)
@@ -102,8 +99,7 @@ def test_i_mode_complies_around_its_target():
     x_face = WALL_X - 0.004
     cmd(b, "f2", "x", "i", position=x_face + 0.01, stiffness=100.0, damping=20.0, force=0.5)
     run(b, 2.0)
-    x = b.position("f2")[0]
-    assert x > x_face and b.force("f2")[0] == pytest.approx(0.5 + 100.0 * (x_face + 0.01 - x), abs=0.05)
+    assert b.force("f2")[0] == pytest.approx(1.5, abs=0.05)
 
 
 def test_fixed_finger_is_realised_by_the_palm():
@@ -175,7 +171,7 @@ def test_capsule_tip_along_x():
     cmd(b, "f2", "z", "f", force=-1.0)
     run(b, 0.5)
     assert b.force("f2")[2] == pytest.approx(-1.0, abs=0.03)
-    assert 0.0 < 0.004 - b.position("f2")[2] < 1.5e-3  # lies on the table (the soft tip sinks in a little)
+    assert b.position("f2")[2] == pytest.approx(0.004, abs=3e-4)  # lies on the table
 
 
 def test_noise_is_seeded_and_of_the_given_size():
@@ -201,7 +197,7 @@ def test_fingers_without_force_sensing_read_zero():
     cmd(b, "f1", "z", "f", force=-1.0)
     run(b, 0.3)
     assert b.force("f1") == (0.0, 0.0, 0.0) and b.force(HAND) == (0.0, 0.0, 0.0)
-    assert 0.0 < 0.006 - b.position("f1")[2] < 2.5e-3  # it does press the table (the soft tip sinks in)
+    assert b.position("f1")[2] == pytest.approx(0.006, abs=3e-4)  # it does press the table
     assert not {f.name: f for f in b.fingers()}["f1"].force_sensing
 
 

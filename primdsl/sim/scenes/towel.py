@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import ClassVar, Sequence
 
 import mujoco
 import numpy as np
 
+from primdsl.sim.rig import RigGains
 from primdsl.sim.scene import Axis, SimFinger, SimHand, Verdict
 
 SETTLE_TIME = 0.2  # s of physics in `bind` before the reference state is taken
@@ -103,6 +104,10 @@ class TowelScene:
     timestep: float = 0.001
     name: str = "towel"
     _ref: dict = field(default_factory=dict, init=False, repr=False)
+    #: the fingertips' contact here: soft and overdamped (solref 0.02 s, damping ratio 2).
+    #: The rig's stiffer tips (0.004 s, ratio 1) bounce off the back side during the Search
+    #: stroke, the contact opening for a tick about every 8 ms (bench/tip_contact.py counts it)
+    rig_gains: ClassVar[RigGains] = RigGains(tip_solref=(0.02, 2.0))
 
     @property
     def sensor_noise(self) -> float:
