@@ -1,4 +1,4 @@
-"""Success of the tasks the fingertips serve, after a change of the tip contact (rig.py).
+"""Success of the tasks the fingertips serve, after a change of the tip contact (the rig's or a scene's `rig_gains`).
 
     python bench/tip_success.py [--trials 200] [--json bench/tip_results.json]
 
