@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from primdsl import api
-from primdsl.analysis.task_graph import task_graph
+from primdsl.analysis import task_graph
 from primdsl.graphs.model import Edge, Graph, Node, failures_per_source
 from primdsl.graphs.svg import to_svg
 from primdsl.lower.render import program_graph
