@@ -7,9 +7,8 @@
 * one fingertip per `SimFinger`: a body on the palm at `home` with one slide joint per
   axis in `axes` (a finger with no axes is a geom welded to the palm: a fixed finger),
   gravity-compensated, with armature so that a light tip stays stiff in its contacts; a
-  sphere or capsule tip geom (capsule along `tip_axis`), priority 1, solref 0.004/1, solimp
-  0.95/0.99/0.001 (a scene may choose others: its `rig_gains`, as the towel stack's softer,
-  overdamped tips), contype and conaffinity 3 (bit 2: scene geoms only fingertips touch);
+  sphere or capsule tip geom (capsule along `tip_axis`), priority 1, solref 0.004/1 (or a
+  scene's `rig_gains`), solimp 0.95/0.99/0.001, contype and conaffinity 3 (bit 2);
 * per slide joint (a *channel*), a `position` actuator and a `motor` actuator. All
   position actuators come first in the actuator list, then all motors, in channel
   order. An arm axis and the axes of unused fingers act on their joint. An axis of a used
