@@ -13,7 +13,7 @@ import json
 import sys
 from typing import Any
 
-from .common import EXIT_ERRORS as EXIT_FAIL, EXIT_OK, EXIT_USAGE
+from .common import EXIT_ERRORS as EXIT_FAIL, EXIT_OK, EXIT_USAGE, missing_extra
 
 
 def configure(r: argparse.ArgumentParser) -> None:
@@ -63,6 +63,11 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1:
         print("primdsl run: --trials must be at least 1", file=sys.stderr)
         return EXIT_USAGE
+    if args.plot:
+        from primdsl.sim.plot import have_matplotlib
+
+        if not have_matplotlib():
+            return missing_extra("--plot", "plot", "matplotlib")
     jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
     if args.view:
         jobs = 1
@@ -141,6 +146,9 @@ def run(args: argparse.Namespace) -> int:
         from primdsl.sim.sweep import write_out
 
         write_out(args.out, summary, report)
+        from primdsl.sim.report_page import write_report
+
+        write_report(args.out, summary, stills=capture.stills_dir if capture is not None else None)
     if text:
         print(report)
         if args.plot:
@@ -148,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         if args.trace:
             print(f"trace: {args.trace}")
         if args.out:
-            print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, plots")
+            print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, report.html, plots")
         if summary.frames.get("stills") is not None:
             st = summary.frames["stills"]
             print(f"stills: {len(st)} PNGs in {capture.stills_dir}" if st else "stills: none")
