@@ -23,14 +23,15 @@ __all__ = [
 ]
 
 
-def load(path: str | os.PathLike) -> Document:
-    """Parse, import and check a task file."""
-    return load_file(path)
+def load(path: str | os.PathLike, *, overrides: Sequence[str] = ()) -> Document:
+    """Parse, import and check a task file; `overrides`: ``NAME=VALUE`` values of its
+    parameters (``--set``), parsed and unit-checked like the file."""
+    return load_file(path, overrides=overrides)
 
 
-def loads(text: str, path: str = "<string>") -> Document:
-    """Parse, import and check a task given as text."""
-    return load_text(text, path)
+def loads(text: str, path: str = "<string>", *, overrides: Sequence[str] = ()) -> Document:
+    """Parse, import and check a task given as text (`overrides` as in `load`)."""
+    return load_text(text, path, overrides=overrides)
 
 
 def check(task: ir.Task) -> list[Diagnostic]:

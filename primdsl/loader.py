@@ -8,12 +8,13 @@ of them are in `Document.diagnostics`. `Document.raise_for_errors()` raises a
 """
 from __future__ import annotations
 
-from dataclasses import field
+from dataclasses import field, replace
 from .records import record
 from pathlib import Path
+from typing import Sequence
 
 from . import ir
-from .diagnostics import CheckError, Diagnostic, error, render_all, sort_key
+from .diagnostics import CheckError, Diagnostic, Sink, did_you_mean, error, render_all, sort_key
 from .passes import Scope, check_task
 from .source import Source
 from .syntax import Comment, parse
@@ -115,8 +116,9 @@ def _load_imports(task: ir.Task, path: str, doc: Document, chain: tuple[str, ...
     return libs
 
 
-def load_text(text: str, path: str = "<string>", *, check: bool = True) -> Document:
-    """Parse, import and check a task given as text. Never raises for bad input."""
+def load_text(text: str, path: str = "<string>", *, check: bool = True, overrides: Sequence[str] = ()) -> Document:
+    """Parse, import and check a task given as text. Never raises for bad input.
+    `overrides`: ``NAME=VALUE`` strings that replace parameters' values (`--set`)."""
     src = Source(path, text)
     doc = Document(path=path, task=None, sources={path: src})
     result = parse(src)
@@ -130,15 +132,25 @@ def load_text(text: str, path: str = "<string>", *, check: bool = True) -> Docum
                                      help='begin the file with: task my_task "what it does"'))
     if doc.task is not None and check:
         # after a syntax error some statements are missing: structural checks would only echo it
-        _check(doc, doc.task, path, whole_task=doc.parsed)
+        _check(doc, doc.task, path, whole_task=doc.parsed, overrides=overrides)
     doc.diagnostics.sort(key=sort_key)
     return doc
 
 
-def _check(doc: Document, task: ir.Task, path: str, *, whole_task: bool = True) -> None:
+def _check(doc: Document, task: ir.Task, path: str, *, whole_task: bool = True, overrides: Sequence[str] = ()) -> None:
     """Imports, the check passes, then (if clean) the lowering's own checks (claims that
     conflict, the fixed surface, ...), all into `doc`."""
     doc.libraries = tuple(_load_imports(task, path, doc, (path,)))
+    if overrides:
+        scope, found = check_task(task, doc.libraries, whole_task=whole_task)
+        if any(d.is_error for d in found):  # the file's own errors first
+            doc.scope = scope
+            doc.diagnostics.extend(found)
+            return
+        task = _override(doc, task, scope, overrides)
+        if task is None:
+            return
+        doc.task = task
     doc.scope, found = check_task(task, doc.libraries, whole_task=whole_task)
     doc.diagnostics.extend(found)
     if not any(d.is_error for d in doc.diagnostics):
@@ -146,6 +158,53 @@ def _check(doc: Document, task: ir.Task, path: str, *, whole_task: bool = True) 
 
         _, lowered = lower_task(doc.scope)
         doc.diagnostics.extend(lowered)
+
+
+def _override(doc: Document, task: ir.Task, scope: Scope, overrides: Sequence[str]) -> ir.Task | None:
+    """The task with the ``NAME=VALUE`` overrides in place of its parameters' values (a
+    library's parameter becomes the task's own); None after an error (in `doc`), located
+    in the override's own source ``<--set N>``. A value has the kind of quantity the file
+    gives the parameter."""
+    from .passes.exprs import Typer
+    from .syntax import parse_set_arg
+
+    sink = Sink()
+    typer = Typer(scope, sink)
+    values: dict[str, ir.Param] = {}
+    for i, text in enumerate(overrides, 1):
+        src = Source(f"<--set {i}>", text)
+        doc.sources[src.path] = src
+        got, found = parse_set_arg(src)
+        sink.items.extend(found)
+        if got is None:
+            continue
+        name, value, where = got
+        if name not in scope.params:
+            sink.error("N005", f"no parameter '{name}' to set{did_you_mean(name, scope.params)}", where)
+            continue
+        old, new = typer.value_type(name), typer.expr(value)
+        if new.kind == "?" or old is None or old.kind == "?":
+            continue
+        if (old.kind, old.dim) != (new.kind, new.dim):
+            fix = f"; write it with a unit, e.g. {name}={_example(old)}" if new.kind in ("q", "v") and not any(new.dim or ()) else ""
+            code = "U003" if fix else "U001"
+            sink.error(code, f"'{name}' is {old.describe()} in {scope.params[name].span.file if scope.params[name].span else 'the task'}, "
+                       f"not {new.describe()}{fix}", value.span)
+            continue
+        old_param = scope.params[name]
+        values[name] = replace(old_param, value=value)
+    if any(d.is_error for d in sink.items):
+        doc.diagnostics.extend(sink.items)
+        return None
+    params = tuple(values.pop(p.name, p) for p in task.params) + tuple(values.values())
+    return replace(task, params=params)
+
+
+def _example(t) -> str:
+    from . import units as U
+
+    unit = U.unit_of(t.dim) if t.dim is not None else ""
+    return f"1 {unit}" if t.kind == "q" else f"(1, 1, 1) {unit}"
 
 
 def load_ir(task: ir.Task, path: str = "<python>") -> Document:
@@ -156,7 +215,7 @@ def load_ir(task: ir.Task, path: str = "<python>") -> Document:
     return doc
 
 
-def load_file(path: str | Path, *, check: bool = True) -> Document:
+def load_file(path: str | Path, *, check: bool = True, overrides: Sequence[str] = ()) -> Document:
     """Load a task file. An unreadable file becomes a diagnostic, not an exception."""
     p = str(path)
     try:
@@ -169,4 +228,4 @@ def load_file(path: str | Path, *, check: bool = True) -> Document:
         return Document(path=p, task=None, diagnostics=[error("F002", f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start})", None)], parsed=False)
     except OSError as exc:
         return Document(path=p, task=None, diagnostics=[error("F001", f"{p}: {exc.strerror}", None)], parsed=False)
-    return load_text(text, p, check=check)
+    return load_text(text, p, check=check, overrides=overrides)

@@ -116,7 +116,7 @@ def _parser() -> tuple[Lark, _Continuation]:
         postlex=post,
         propagate_positions=True,
         maybe_placeholders=False,
-        start=["start", "state_arg"],
+        start=["start", "state_arg", "set_arg"],
         cache=True,
     )
     return parser, post
@@ -462,6 +462,18 @@ def parse_state_arg(source: Source) -> tuple[ir.State | None, list[Diagnostic]]:
     return state, builder.diagnostics
 
 
+def parse_set_arg(source: Source) -> tuple[tuple[str, ir.Expr, Span] | None, list[Diagnostic]]:
+    """`NAME=VALUE` (the --set argument of run, compile, dryrun, report) -> (name, value,
+    the name's span)."""
+    try:
+        tree = _lark_parse(source.text, start="set_arg")
+    except UnexpectedInput as exc:
+        return None, [_syntax_diagnostic(source, exc)]
+    builder = _Builder(source)
+    got = builder.transform(tree)
+    return got, builder.diagnostics
+
+
 def _comments(text: str) -> list[Comment]:
     out = []
     for lineno, line in enumerate(text.split("\n"), 1):
@@ -574,6 +586,9 @@ class _Builder:
 
     def state_arg(self, meta, c):
         return ir.State(name=str(c[0]), isolation=c[1], span=self._span(meta))
+
+    def set_arg(self, meta, c):
+        return (str(c[0]), c[1], self._tspan(c[0]))
 
     def import_stmt(self, meta, c):
         return ir.Import(path=_unquote(c[0]), span=self._span(meta))

@@ -71,10 +71,14 @@ def load_task(args, out=None):
     if args.file and states:
         print(f"primdsl {args.command}: give FILE or --state, not both", file=out)
         return None, EXIT_USAGE
+    overrides = getattr(args, "set", None) or []
+    if states and overrides:
+        print(f"primdsl {args.command}: --set needs a task file, not --state", file=out)
+        return None, EXIT_USAGE
     if states:
         doc = api.check_states(states)
     elif args.file:
-        doc = api.load(args.file)
+        doc = api.load(args.file, overrides=overrides)
     else:
         print(f"primdsl {args.command}: give a task file or --state 'NAME: EXPRESSION'", file=out)
         return None, EXIT_USAGE
@@ -85,6 +89,12 @@ def load_task(args, out=None):
     if doc.warnings:
         print(doc.render(), file=out)
     return doc, EXIT_OK
+
+
+def add_set(parser: argparse.ArgumentParser) -> None:
+    """The ``--set NAME=VALUE`` option (repeatable): a task parameter's value, as in the file."""
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a task parameter, e.g. --set 'f_grasp=8 N' (repeatable; checked like the file)")
 
 
 def emit(text: str, output: str | None) -> int:

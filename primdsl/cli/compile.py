@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import EXIT_ERRORS, EXIT_OK, print_diagnostics
+from .common import EXIT_ERRORS, EXIT_OK, add_set, print_diagnostics
 
 
 def configure(k) -> None:
@@ -12,13 +12,14 @@ def configure(k) -> None:
     k.add_argument("--format", choices=("text", "json"), default="json")
     k.add_argument("--hand", metavar="PROFILE", help="check the program against a hand: a profile (.toml), an MJCF "
                    "model (.xml) or a shipped profile's name")
+    add_set(k)
     k.set_defaults(func=run)
 
 
 def run(args) -> int:
     from primdsl import api
 
-    doc = api.load(args.file)
+    doc = api.load(args.file, overrides=args.set)
     if not doc.ok:
         print_diagnostics([doc], "text", out=sys.stderr)
         return EXIT_ERRORS

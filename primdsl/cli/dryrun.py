@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .common import EXIT_ERRORS, EXIT_OK
+from .common import EXIT_ERRORS, EXIT_OK, add_set
 
 
 def configure(d) -> None:
@@ -13,6 +13,7 @@ def configure(d) -> None:
                    "(default: reach the goal)")
     d.add_argument("--format", choices=("text", "json"), default="text")
     d.add_argument("--expect-failure", action="store_true", help="exit 0 even when the story ends in a failure state")
+    add_set(d)
     d.set_defaults(func=run)
 
 
@@ -20,7 +21,7 @@ def run(args) -> int:
     from primdsl import api
     from primdsl.runtime import StoryError
 
-    doc = api.load(args.file)
+    doc = api.load(args.file, overrides=args.set)
     if not doc.ok:
         print(doc.render(), file=sys.stderr)
         return EXIT_ERRORS

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import EXIT_ERRORS, emit, load_task
+from .common import EXIT_ERRORS, add_set, emit, load_task
 
 FORMATS = ("text", "md", "html", "json")
 
@@ -20,6 +20,7 @@ def configure(r) -> None:
                    "(the default for --format html when no --hand is given)")
     r.add_argument("--format", choices=FORMATS, default="text")
     r.add_argument("-o", "--output", metavar="PATH", help="write the report here instead of to stdout")
+    add_set(r)
     r.set_defaults(func=run)
 
 
