@@ -52,7 +52,7 @@ _WHERE: dict[str, str] = {
     "ScriptedBackend": "runtime", "Story": "runtime", "Reading": "runtime", "SearchProfile": "runtime",
     "default_story": "runtime", "load_story": "runtime", "dry_run": "api", "DryRun": "api",
     # simulation (imports mujoco on first use)
-    "run_trials": "sim.run", "run_trial": "sim.run", "plan": "sim.run",
+    "run_trials": "sim.sweep", "run_trial": "sim.run", "plan": "sim.run",
 }
 
 __all__ = sorted(_WHERE) + ["__version__"]
@@ -78,7 +78,8 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs
     from .lower.program import AxisProgram
     from .primitives import BUILTINS, LOWERINGS, PrimitiveDef
     from .runtime import Interpreter, Reading, RunResult, ScriptedBackend, SearchProfile, Story, default_story, load_story, run_program
-    from .sim.run import plan, run_trial, run_trials
+    from .sim.run import plan, run_trial
+    from .sim.sweep import run_trials
     from .source import Source, Span
 
 

@@ -1,10 +1,10 @@
 """`primdsl run FILE --hand H`: run a task's compiled program on a hand in a MuJoCo scene.
 
-Trial i uses seed S+i whatever the number of jobs (`--jobs K` runs them in K worker
-processes with the same results). Text output is a line per trial as it finishes, then the
-summary and a table of outcomes; JSON (`primdsl.sim.run.Summary.to_dict`) only at the end.
-The options are described in `primdsl run --help` and docs/reliability.md. Importing this
-module is cheap (argparse only).
+Trial i uses seed S+i whatever the engine and the number of jobs (same results). Text
+output is a line per trial as it finishes, then the summary and a table of outcomes; JSON
+(`primdsl.sim.run.Summary.to_dict`) only at the end. `--out DIR` journals each trial,
+`--resume` continues. The options: `primdsl run --help`, docs/reliability.md and
+docs/scale.md. Importing this module is cheap (argparse only).
 """
 from __future__ import annotations
 
@@ -19,9 +19,7 @@ from .common import EXIT_ERRORS as EXIT_FAIL, EXIT_OK, EXIT_USAGE
 def configure(r: argparse.ArgumentParser) -> None:
     r.set_defaults(func=run)
     r.add_argument("file", metavar="FILE", help="a task file")
-    r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
-                   "or the name of a shipped profile (utah_mit)")
-    r.add_argument("--scene", metavar="NAME", help="the scene (default: the one the task file names)")
+    add_task_options(r)
     r.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the first trial (default 0)")
     r.add_argument("--trials", type=int, default=1, metavar="N", help="number of trials (default 1)")
     r.add_argument("--format", choices=("text", "json"), default="text")
@@ -31,82 +29,146 @@ def configure(r: argparse.ArgumentParser) -> None:
     r.add_argument("--wall-limit", type=float, default=None, metavar="SEC",
                    help="wall seconds a trial may take (default 60)")
     r.add_argument("-q", "--quiet", action="store_true", help="text: the summary only, no line per trial")
-    r.add_argument("-j", "--jobs", type=int, default=1, metavar="K",
-                   help="run the trials in K worker processes (0: one per CPU; default 1); same results")
+    add_engine_options(r)
+    r.add_argument("--out", metavar="DIR", help="append each finished trial to DIR/trials.jsonl; at the end the "
+                   "summary and plots")
+    r.add_argument("--resume", action="store_true", help="continue the run in --out DIR: only the seeds it lacks")
+
+
+def add_task_options(r: argparse.ArgumentParser) -> None:
+    """--hand, --scene, --set, --faults, --fault-file (run, sweep, tune)."""
+    from .common import add_set
+
+    r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
+                   "or the name of a shipped profile (utah_mit)")
+    r.add_argument("--scene", metavar="NAME", help="the scene (default: the one the task file names)")
+    add_set(r)
     r.add_argument("--faults", metavar="PROFILE",
                    help="inject a fault profile (default: none; 'default' is the documented one)")
     r.add_argument("--fault-file", metavar="FILE", help="the fault profiles (default: the shipped faults.toml)")
-    r.add_argument("--out", metavar="DIR", help="write per-trial results (JSON lines), the summary and plots here")
+
+
+def add_engine_options(r: argparse.ArgumentParser) -> None:
+    """--engine, --address, --jobs, --no-progress (run, sweep, tune)."""
+    r.add_argument("--engine", choices=("local", "ray"), default="local",
+                   help="where trials run: worker processes here (default) or Ray (extra [ray]); same results")
+    r.add_argument("--address", metavar="HOST:PORT", help="--engine ray: join this Ray cluster (default: a local Ray)")
+    r.add_argument("-j", "--jobs", type=int, default=1, metavar="K",
+                   help="run the trials in K workers (0: one per CPU; default 1); same results")
     r.add_argument("--no-progress", action="store_true", help="no progress bar, even on a terminal")
 
 
-def run(args: argparse.Namespace) -> int:
+def engine_check(args: argparse.Namespace, command: str) -> tuple[int, int | None]:
+    """(jobs, None) or (0, exit status) after a one-line error: --jobs, --address, and
+    for Ray its extra and the cluster's address, before any trial starts."""
     import os
 
-    from primdsl import api
+    if args.jobs < 0:
+        print(f"primdsl {command}: --jobs must be 0 (one per CPU) or more", file=sys.stderr)
+        return 0, EXIT_USAGE
+    jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
+    if args.address and args.engine != "ray":
+        print(f"primdsl {command}: --address is for --engine ray", file=sys.stderr)
+        return 0, EXIT_USAGE
+    if args.engine == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            from .common import missing_extra
+
+            return 0, missing_extra("--engine ray", "ray", "ray")
+        if args.address:
+            from primdsl.sim.engines import EngineError
+            from primdsl.sim.engines.ray import check_address
+
+            try:
+                check_address(args.address)
+            except EngineError as exc:
+                print(f"primdsl {command}: {exc}", file=sys.stderr)
+                return 0, EXIT_USAGE
+    elif jobs > 1:
+        from primdsl.sim.engines.local import prestart
+
+        prestart()  # the fork server imports mujoco while the plan is built here
+    return jobs, None
+
+
+def get_faults(args: argparse.Namespace, command: str) -> tuple[Any, int | None]:
     from primdsl.sim.faults import FaultError, get_profile
-    from primdsl.sim.run import WALL_LIMIT, plan, run_trials
+
+    try:
+        return get_profile(args.faults, args.fault_file), None
+    except FaultError as exc:
+        print(f"primdsl {command}: {exc}", file=sys.stderr)
+        return None, EXIT_USAGE
+
+
+def run(args: argparse.Namespace) -> int:
+    from primdsl import api
+    from primdsl.sim.engines import EngineError, MissingExtra
+    from primdsl.sim.run import WALL_LIMIT, plan
+    from primdsl.sim.sweep import Interrupted, OutError, run_trials, write_out
+
+    from .common import EXIT_INTERRUPTED
+    from .term import Bar
 
     if args.trials < 1:
         print("primdsl run: --trials must be at least 1", file=sys.stderr)
         return EXIT_USAGE
-    jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
-    if args.view:
-        jobs = 1
-    try:
-        faults = get_profile(args.faults, args.fault_file)
-    except FaultError as exc:
-        print(f"primdsl run: {exc}", file=sys.stderr)
+    if args.resume and not args.out:
+        print("primdsl run: --resume needs --out DIR", file=sys.stderr)
         return EXIT_USAGE
-    if jobs > 1 and args.trials > 1:
-        from primdsl.sim.sweep import prestart
-
-        prestart()  # the fork server imports mujoco while the plan is built here
-    p = plan(args.file, args.hand, args.scene)
+    if args.view:
+        args.jobs = 1
+    faults, status = get_faults(args, "run")
+    if status is not None:
+        return status
+    jobs, status = engine_check(args, "run")
+    if status is not None:
+        return status
+    p = plan(args.file, args.hand, args.scene, overrides=args.set)
     if p.problem is not None:
         return _report_problem(p, args.format)
     if p.diagnostics:
         print(api.render(p.diagnostics, p.doc.sources if p.doc else None), file=sys.stderr)
     text = args.format == "text"
     n = args.trials
-    bar = Progress(n, sys.stderr) if not args.no_progress and not args.view and _isatty(sys.stderr) else None
+    bar = Bar(n, enabled=not args.no_progress and not args.view)
 
     def each(i: int, r: Any) -> None:
-        if bar is not None:
-            bar.clear()
         if text and not args.quiet:
-            print(trial_line(i, n, r), flush=True)
-        if bar is not None:
-            bar.update(r)
+            bar.say(trial_line(i, n, r))
+        bar.advance(r.success)
 
     trace = open(args.trace, "w", encoding="utf-8") if args.trace else None
-    if bar is not None:
-        bar.draw()
-    from primdsl.sim.sweep import SweepError
-
+    interrupted = False
     try:
-        summary = run_trials(p, args.seed, n, on_trial=each,
-                             record="first" if (args.plot or args.out) else "none",
-                             wall_limit=args.wall_limit or WALL_LIMIT, view=args.view, trace=trace,
-                             jobs=jobs, faults=faults)
-    except SweepError as exc:
-        if bar is not None:
-            bar.close()
+        with bar:
+            summary = run_trials(p, args.seed, n, on_trial=each,
+                                 record="first" if (args.plot or args.out) else "none",
+                                 wall_limit=args.wall_limit or WALL_LIMIT, view=args.view, trace=trace,
+                                 jobs=jobs, faults=faults, engine=args.engine, address=args.address,
+                                 out=args.out, resume=args.resume)
+    except Interrupted as exc:
+        summary, interrupted = exc.summary, True
+    except OutError as exc:
+        print(f"primdsl run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except MissingExtra as exc:
+        print(f"primdsl run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except EngineError as exc:
         print(f"primdsl run: {exc}", file=sys.stderr)
         return EXIT_FAIL
     finally:
         if trace is not None:
             trace.close()
-        if bar is not None:
-            bar.close()
-    if args.plot:
+    if args.plot and summary.results:
         from primdsl.sim.plot import save_plot
 
         save_plot(args.plot, summary)
-    report = summary_text(summary) + "\n" + summary_table(summary)
+    report = summary_text(summary) + ("\n" + summary_table(summary) if summary.results else "")
     if args.out:
-        from primdsl.sim.sweep import write_out
-
         write_out(args.out, summary, report)
     if text:
         print(report)
@@ -118,6 +180,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, plots")
     else:
         print(json.dumps(summary.to_dict(), indent=2))
+    if interrupted:
+        again = f"; continue with --resume --out {args.out}" if args.out else ""
+        print(f"interrupted: {summary.trials} of {n} trials finished{again}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return EXIT_OK if summary.successes == summary.trials else EXIT_FAIL
 
 
@@ -157,11 +223,20 @@ def summary_text(s: Any) -> str:
 
     n, k = s.trials, s.successes
     lo, hi = wilson(k, n)
-    seeds = f"seed {s.seed}" if n == 1 else f"seeds {s.seed}-{s.seed + n - 1}"
-    extra = "".join([f", faults {s.faults}" if getattr(s, "faults", None) else "",
-                     f", {s.jobs} jobs" if getattr(s, "jobs", 1) > 1 else ""])
-    lines = [
-        f"{s.task} on {s.hand} in {s.scene}, {seeds}{extra}:",
+    planned = s.planned or n
+    seeds = f"seed {s.seed}" if planned == 1 else f"seeds {s.seed}-{s.seed + planned - 1}"
+    extra = "".join([f", faults {s.faults}" if s.faults else "",
+                     f", {s.jobs} jobs" if s.jobs > 1 else "",
+                     f", engine {s.engine}" if s.engine != "local" else "",
+                     "".join(f", --set '{x}'" for x in s.overrides)])
+    lines = [f"{s.task} on {s.hand} in {s.scene}, {seeds}{extra}:"]
+    if s.interrupted:
+        lines.append(f"  interrupted: {n} of {planned} trials finished")
+    if s.resumed:
+        lines.append(f"  resumed: {s.resumed} trials read back from the journal, {s.ran} run now")
+    if not n:
+        return "\n".join(lines + ["  no trial finished"])
+    lines += [
         f"  successes {k}/{n} = {100 * k / n:.1f} % (95 % Wilson interval {100 * lo:.1f}-{100 * hi:.1f} %)",
         f"  per trial: sim {s.mean('sim_s'):.2f} s, wall {s.mean('wall_s'):.3f} s; the episode "
         f"{s.mean('run_s'):.3f} s, of it mj_step {s.mean('physics_s'):.3f} s (ratio {s.overhead_ratio:.2f})",
@@ -175,9 +250,9 @@ def summary_text(s: Any) -> str:
         lines.append("  failures: " + "; ".join(parts))
     else:
         lines.append("  failures: none")
-    if getattr(s, "elapsed", 0.0) > 0:
-        lines.append(f"  throughput: {n} trials in {s.elapsed:.1f} s = {n / s.elapsed:.2f} trials/s "
-                     f"({s.jobs} job{'s' if s.jobs != 1 else ''})")
+    if s.elapsed > 0 and s.ran:
+        lines.append(f"  throughput: {s.ran} trials in {s.elapsed:.1f} s = {s.ran / s.elapsed:.2f} trials/s "
+                     f"({s.jobs} job{'s' if s.jobs != 1 else ''}, engine {s.engine})")
     injected = [r.faults for r in s.results if r.faults]
     if injected:
         drops = sum(f.get("dropped", 0) for f in injected)
@@ -192,8 +267,10 @@ def summary_table(s: Any) -> str:
     state (and source line) they most often ended in."""
     from collections import Counter
 
+    from .term import table
+
     n = s.trials
-    rows = [("outcome", "trials", "share", "seeds", "where (most often)")]
+    rows = []
     ok = [r.seed for r in s.results if r.success]
     if ok:
         rows.append(("success", str(len(ok)), f"{100 * len(ok) / n:.1f} %", _seeds(ok), ""))
@@ -202,55 +279,8 @@ def summary_table(s: Any) -> str:
         where = Counter((r.state, r.where) for r in rs if r.state).most_common(1)
         at = f"{where[0][0][0]}" + (f" ({where[0][0][1]})" if where[0][0][1] else "") if where else ""
         rows.append((cls or "?", str(c), f"{100 * c / n:.1f} %", _seeds([r.seed for r in rs]), at))
-    widths = [max(len(r[k]) for r in rows) for k in range(5)]
-    out = []
-    for row in rows:
-        cells = [row[0].ljust(widths[0]), row[1].rjust(widths[1]), row[2].rjust(widths[2]),
-                 row[3].ljust(widths[3]), row[4]]
-        out.append("  " + "  ".join(cells).rstrip())
-    return "\n".join(out)
+    return table(("outcome", "trials", "share", "seeds", "where (most often)"), rows, right=(1, 2))
 
 
 def _seeds(seeds: list[int], k: int = 5) -> str:
     return ", ".join(str(x) for x in seeds[:k]) + (", ..." if len(seeds) > k else "")
-
-
-def _isatty(stream: Any) -> bool:
-    try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError):
-        return False
-
-
-class Progress:
-    """A one-line progress bar on a terminal stream: done/total, failures, rate, ETA."""
-
-    def __init__(self, total: int, stream: Any, width: int = 30) -> None:
-        import time
-
-        self.total, self.stream, self.width = total, stream, width
-        self.done = self.failed = 0
-        self.t0 = time.monotonic()
-        self._clock = time.monotonic
-
-    def update(self, r: Any) -> None:
-        self.done += 1
-        self.failed += 0 if r.success else 1
-        self.draw()
-
-    def draw(self) -> None:
-        el = self._clock() - self.t0
-        frac = self.done / self.total if self.total else 1.0
-        fill = int(round(self.width * frac))
-        rate = self.done / el if el > 0 and self.done else 0.0
-        eta = f"ETA {(self.total - self.done) / rate:4.0f} s" if rate > 0 else "ETA    ? s"
-        self.stream.write(f"\r[{'#' * fill}{'.' * (self.width - fill)}] {self.done}/{self.total}  "
-                          f"failed {self.failed}  {rate:.2f} trials/s  {eta}")
-        self.stream.flush()
-
-    def clear(self) -> None:
-        self.stream.write("\r\033[K")
-        self.stream.flush()
-
-    def close(self) -> None:
-        self.clear()

@@ -1,39 +1,11 @@
 """The trial runner of ``primdsl run``: a compiled task on a hand profile in a MuJoCo scene.
 
-`plan(task, hand, scene)` does everything that needs no physics (and imports neither
-mujoco nor numpy): load and check the task, map its fingers onto the hand
-(`primdsl.sim.hands.hand_mapping`), compile the program, find the scene kit's entry
-(`primdsl.sim.scenes`). A plan that cannot run says why (`Plan.problem`): the task has
-errors, the hand profile does not load, the hand is not feasible (then `Plan.mapping`
-carries the unmet requirements: the report, not a simulation), or there is no scene.
-
-`run_trial(plan, seed)` runs one trial, a pure function of the plan and the seed:
-
-1. the kit builds the scene from the seed and the `SimHand` from the profile's
-   `HandSpec` (the scene decides tip geometry); `MujocoBackend` puts them together;
-2. `run_program` executes the compiled program on the backend with a wall limit and a
-   simulated-time limit; the program decides from simulated sensors only;
-3. the hand holds its last setpoints for the kit's `VERDICT_SETTLE`, then the kit judges
-   from the physics (it may read ground truth: the `Mark`s the harness took at every
-   state entry).
-
-Classification, first that applies: a kit class in `OVERRIDES` (for the cap,
-``reported_free_while_threaded``); the program's failure (the failure state's name, or
-``timeout``, ``loop_bound_exceeded``, ``simulation_unstable`` (a `BackendFault`),
-``wall_limit``, ``time_limit``) with the program state and its source line; the
-physics verdict's class when the program reached its goal but the physics says no;
-else success. A verdict that cannot be taken is ``verdict_error`` (the program's class
-wins when it failed); any other exception inside a trial is ``harness_error``. Either
-ends that trial, never the sweep.
-
-`run_trials(plan, seed, trials)` runs trial i with seed ``seed + i`` and summarises:
-successes with a 95 % Wilson interval, failures by class, simulated, wall and mj_step
-seconds per trial, throughput. Trials share nothing but the plan: with ``jobs > 1`` they
-run in worker processes (`primdsl.sim.sweep`) with the same results, trial for trial.
-With a fault profile (``--faults``, `primdsl.sim.faults`) `run_trial` draws the trial's
-faults from its seed and applies them to the scene, the hand and the backend the program
-runs on; the per-trial JSON says what was injected. `Summary.unclassified` lists the
-failures whose class says nothing about the task (`UNCLASSIFIED`).
+`plan(task, hand, scene)` does everything that needs no physics (no mujoco, no numpy):
+load and check the task, map its fingers onto the hand, compile, find the scene; a plan
+that cannot run says why (`Plan.problem`). `run_trial(plan, seed)` runs one trial, a pure
+function of the plan and the seed, and classifies it (docs/reliability.md). `Summary`
+sums trials up with a 95 % Wilson interval. Running many trials, on an engine, into
+``--out DIR``: `primdsl.sim.sweep`.
 """
 from __future__ import annotations
 
@@ -44,7 +16,7 @@ import traceback
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any, Callable
+from typing import IO, TYPE_CHECKING, Any
 
 from primdsl.sim.hands import HandSpec, Mapping, hand_mapping, hand_spec, load_hand
 from primdsl.sim.scenes import Mark, SceneEntry, find, kit
@@ -87,6 +59,7 @@ class Plan:
     diagnostics: list[Any] = field(default_factory=list)
     problem: str | None = None  # 'task', 'hand', 'infeasible', 'scene', 'program'
     message: str = ""
+    overrides: tuple[str, ...] = ()  # the --set NAME=VALUE the task was loaded with
 
     @property
     def task(self) -> str:
@@ -97,12 +70,16 @@ class Plan:
         return self.mapping.hand if self.mapping is not None else Path(self.hand_path).stem
 
 
-def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None) -> Plan:
-    """Check, map, compile and find the scene; never imports mujoco (for a .toml hand)."""
+def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None, *,
+         overrides: "tuple[str, ...] | list[str]" = ()) -> Plan:
+    """Check, map, compile and find the scene; never imports mujoco (for a .toml hand).
+    `overrides`: ``NAME=VALUE`` parameter values (``--set``) for a task given by path
+    (a `Document` was loaded with its own)."""
     from primdsl import api
 
-    doc = api.load(task) if isinstance(task, (str, Path)) else task
+    doc = api.load(task, overrides=overrides) if isinstance(task, (str, Path)) else task
     p = Plan(str(doc.path), doc, str(hand))
+    p.overrides = tuple(s.text for s in doc.sources.values() if s.path.startswith("<--set "))
     if not doc.ok:
         p.problem, p.message, p.diagnostics = "task", f"{doc.path} has errors", list(doc.errors)
         return p
@@ -175,6 +152,20 @@ class TrialResult:
                                for e in self.lift_tests]} if self.lift_tests else {}),
             **({"faults": self.faults} if self.faults is not None else {}),
         }
+
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "TrialResult":
+        """A result read back from `to_dict`'s JSON (a journal of ``--out DIR``): what the
+        JSON holds (no marks or series)."""
+        nan = math.nan
+        return cls(seed=int(d["seed"]), success=bool(d["success"]), failure=d.get("failure"),
+                   sim_s=float(d.get("sim_s") or 0.0), wall_s=float(d.get("wall_s") or 0.0),
+                   physics_s=float(d.get("physics_s") or 0.0), run_s=float(d.get("run_s") or 0.0),
+                   state=d.get("state"), where=d.get("where"), program_failure=d.get("program_failure"),
+                   physics=d.get("physics"), detail=d.get("detail") or "",
+                   measures={k: (nan if v is None else v) for k, v in (d.get("measures") or {}).items()},
+                   lift_tests=list(d.get("lift_tests") or []), faults=d.get("faults"))
 
 
 def _num(v: float) -> float | None:
@@ -320,11 +311,21 @@ class Summary:
     program: "Program | None" = None
     faults: str | None = None  # the fault profile's name (None: no faults)
     jobs: int = 1  # processes the trials ran in
-    elapsed: float = 0.0  # wall seconds of the whole sweep
+    elapsed: float = 0.0  # wall seconds of the trials run now
+    engine: str = "local"
+    overrides: tuple[str, ...] = ()  # --set NAME=VALUE
+    resumed: int = 0  # trials read back from --out DIR, not run now
+    interrupted: bool = False  # stopped (Ctrl-C) before every trial finished
+    planned: int = 0  # trials asked for (0: as many as there are results)
 
     @property
     def trials(self) -> int:
         return len(self.results)
+
+    @property
+    def ran(self) -> int:
+        """Trials run now (not read back from a journal)."""
+        return self.trials - self.resumed
 
     @property
     def successes(self) -> int:
@@ -364,35 +365,10 @@ class Summary:
             "physics_s_per_trial": round(self.mean("physics_s"), 4),
             "overhead_ratio": _num(self.overhead_ratio),
             "faults": self.faults or "none", "jobs": self.jobs, "elapsed_s": round(self.elapsed, 3),
-            "trials_per_s": round(n / self.elapsed, 4) if self.elapsed > 0 else None,
+            "trials_per_s": round(self.ran / self.elapsed, 4) if self.elapsed > 0 else None,
+            "engine": self.engine, "set": list(self.overrides), "resumed": self.resumed,
+            "interrupted": self.interrupted, "planned": self.planned or n,
         }
         if trials:
             out["results"] = [r.to_dict() for r in self.results]
         return out
-
-
-def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[int, TrialResult], None] | None = None,
-               record: str = "none", jobs: int = 1, faults: "FaultProfile | None" = None, **kw: Any) -> Summary:
-    """Trials ``seed .. seed + trials - 1`` of a runnable plan. `record`: 'none', 'first'
-    (per tick series of the first trial, for plots) or 'all'. With ``jobs > 1`` the trials
-    run in that many worker processes (`primdsl.sim.sweep`): the results are the same
-    trial for trial, in seed order; `on_trial` is called as trials finish (in any order).
-    `faults`: a fault profile applied to every trial (`run_trial`)."""
-    if p.problem is not None or p.scene is None or p.program is None:
-        raise ValueError(f"the plan cannot run: {p.message}")
-    t0 = time.perf_counter()
-    if jobs > 1 and trials > 1:
-        from primdsl.sim.sweep import run_parallel
-
-        out = run_parallel(p, seed, trials, jobs, on_trial=on_trial, record=record, faults=faults, **kw)
-    else:
-        jobs = 1
-        out = []
-        for i in range(trials):
-            r = run_trial(p, seed + i, record=record == "all" or (record == "first" and i == 0), faults=faults, **kw)
-            out.append(r)
-            if on_trial is not None:
-                on_trial(i, r)
-    return Summary(p.task, p.hand, p.scene.name, seed, out, dict(p.program.params), p.program,
-                   faults=faults.name if faults is not None else None, jobs=jobs,
-                   elapsed=time.perf_counter() - t0)

@@ -12,7 +12,8 @@ import pytest
 
 from primdsl.sim import faults as F
 from primdsl.sim.backend import MujocoBackend
-from primdsl.sim.run import plan, run_trials
+from primdsl.sim.run import plan
+from primdsl.sim.sweep import run_trials
 from primdsl.sim.scenes import cap_kit, towel_kit
 from primdsl.sim.scenes.cap import CapParams, CapScene, cap_hand, sample_cap_params
 

@@ -12,7 +12,8 @@ from primdsl import api
 from primdsl.backend import BackendFault
 from primdsl.lower import program as P
 from primdsl.runtime.interpreter import run_program
-from primdsl.sim.run import plan, run_trial, run_trials, wilson
+from primdsl.sim.run import plan, run_trial, wilson
+from primdsl.sim.sweep import run_trials
 from primdsl.sim.scenes import cap_kit
 from primdsl.sim.scenes.cap import LIFT_SUCCESS, CapParams, CapScene, CapStage, sample_cap_params
 

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from primdsl.sim.run import plan, run_trial, run_trials
+from primdsl.sim.run import plan, run_trial
+from primdsl.sim.sweep import run_trials
 from primdsl.sim.scenes import towel_kit
 from primdsl.sim.scenes.towel import LIFT_SUCCESS, LOWER_TOLERANCE, TOWEL_TIPS
 

@@ -4,7 +4,6 @@ early (a hung worker is killed, a dead one replaced, a blow-up is the trial's fa
 on a terminal only, and recording a trial does not change it. On the cap task."""
 from __future__ import annotations
 
-import io
 import json
 import re
 import sys
@@ -14,11 +13,10 @@ from pathlib import Path
 import pytest
 
 from primdsl.cli import main
-from primdsl.cli.run import Progress
 from primdsl.sim.faults import get_profile
-from primdsl.sim.run import plan, run_trial, run_trials
+from primdsl.sim.run import plan, run_trial
 from primdsl.sim.scenes.cap import sample_cap_params
-from primdsl.sim.sweep import run_parallel
+from primdsl.sim.sweep import run_trials
 
 pytestmark = pytest.mark.sim
 ROOT = Path(__file__).resolve().parents[2]
@@ -99,7 +97,7 @@ def test_nothing_ends_the_sweep(bound1, tmp_path):
     sys.path.insert(0, str(tmp_path))
     try:
         p = plan(bound1, UTAH)
-        out = run_parallel(p, 0, 4, 2, init="sweep_hooks:install", hard_limit=4.0, wall_limit=30.0)
+        out = run_trials(p, 0, 4, jobs=2, init="sweep_hooks:install", hard_limit=4.0, wall_limit=30.0).results
     finally:
         sys.path.remove(str(tmp_path))
     assert [r.seed for r in out] == [0, 1, 2, 3]
@@ -131,23 +129,6 @@ def test_cli_jobs_out_dir_and_table(bound1, tmp_path, capsys):
 def test_unknown_fault_profile_is_a_usage_error(capsys):
     assert main(["run", str(TASK), "--hand", UTAH, "--faults", "gentle"]) == 2
     assert "unknown fault profile 'gentle'" in capsys.readouterr().err
-
-
-class _Tty(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
-def test_progress_bar():
-    s = _Tty()
-    bar = Progress(4, s, width=8)
-    bar.draw()
-    for ok in (True, False):
-        bar.update(type("R", (), {"success": ok})())
-    assert s.getvalue().startswith("\r[........] 0/4")
-    assert "\r[####....] 2/4  failed 1" in s.getvalue()
-    bar.close()
-    assert s.getvalue().endswith("\r\033[K")
 
 
 def test_every_state_of_both_programs_can_time_out():

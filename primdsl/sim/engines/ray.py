@@ -1,0 +1,181 @@
+"""The ``ray`` engine: trials in Ray actors (extra ``[ray]``), one per trial slot.
+
+Without an address it starts a local Ray with `workers` CPUs; with one (``HOST:PORT`` of
+a cluster's head, ``ray://HOST:10001`` for Ray Client, or ``auto``) it joins that cluster
+and uses `workers` actors of one CPU each. An actor builds a plan per `TrialSpec` (the
+task's text travels with the job; the hand is a shipped profile's name or a path that
+exists on every node) and runs one trial at a time. As on the local engine, a trial over
+its hard limit has its actor killed (``wall_limit``), an actor that dies makes its trial
+a ``harness_error``, and a new actor takes its place.
+"""
+from __future__ import annotations
+
+import socket
+import time
+from typing import Any, Sequence
+
+from . import EngineError, Job, MissingExtra, OnResult, lost
+
+_MAX_RESTARTS = 50
+
+
+def _ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise MissingExtra("ray", "ray") from None
+    return ray
+
+
+class _TrialActor:
+    """Runs jobs in a Ray worker process (its plans cached per spec)."""
+
+    def __init__(self, sys_path: tuple[str, ...]) -> None:
+        from primdsl.sim.engines import worker_setup
+
+        worker_setup(sys_path)
+
+    def ready(self) -> bool:
+        import primdsl.sim.run  # noqa: F401 - warm up before the first trial
+
+        return True
+
+    def run(self, job: Job) -> Any:
+        from primdsl.sim.engines import EngineError as _EngineError, run_job
+
+        try:
+            return ("result", run_job(job))
+        except _EngineError as exc:
+            return ("error", str(exc))
+
+
+def check_address(address: str, timeout: float = 3.0) -> None:
+    """A one-line EngineError when ``HOST:PORT`` (or ``ray://HOST:PORT``) does not answer;
+    Ray itself would retry for a minute."""
+    if address == "auto":
+        return
+    hostport = address.split("://", 1)[-1]
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise EngineError(f"--address {address!r}: give HOST:PORT of the cluster's head (or ray://HOST:PORT, auto)")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        raise EngineError(f"cannot reach a Ray cluster at {address}: {exc.strerror or exc}") from None
+
+
+class RayEngine:
+    """See the module docstring."""
+
+    name = "ray"
+
+    def __init__(self, workers: int = 1, *, address: str | None = None, hard_limit: float | None = None,
+                 trace: Any = None, view: bool = False) -> None:
+        if trace is not None or view:
+            raise EngineError("--trace and --view need --engine local")
+        ray = _ray()
+        if address:
+            check_address(address)
+        self.workers = max(1, workers)
+        self.hard_limit = hard_limit
+        self._started = not ray.is_initialized()
+        if self._started:
+            try:
+                if address:
+                    ray.init(address=address, log_to_driver=False, logging_level="ERROR")
+                else:
+                    ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False,
+                             logging_level="ERROR")
+            except Exception as exc:
+                raise EngineError(f"Ray did not start: {type(exc).__name__}: {exc}") from None
+        self._ray = ray
+        self._cls = ray.remote(num_cpus=1, max_restarts=0)(_TrialActor)
+        self._pool: list[Any] = []
+
+    def __enter__(self) -> "RayEngine":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def _actor(self, sys_path: tuple[str, ...]) -> Any:
+        return self._cls.remote(sys_path)
+
+    def run(self, jobs: Sequence[Job], on_result: OnResult) -> None:
+        from primdsl.sim.run import WALL_LIMIT
+
+        if not jobs:
+            return
+        ray = self._ray
+        sys_path = jobs[0].spec.sys_path
+        while len(self._pool) < min(self.workers, len(jobs)):
+            self._pool.append(self._actor(sys_path))
+        todo = list(reversed(jobs))
+        running: dict[Any, tuple[Any, Job, float]] = {}  # ref -> (actor, job, since)
+        idle = list(self._pool)
+        restarts = 0
+
+        def hard(job: Job) -> float:
+            if self.hard_limit is not None:
+                return self.hard_limit
+            wall = float(dict(job.spec.limits).get("wall_limit", WALL_LIMIT))
+            return wall + max(10.0, 0.5 * wall)
+
+        def replace(actor: Any) -> Any:
+            nonlocal restarts
+            restarts += 1
+            if restarts > _MAX_RESTARTS:
+                raise EngineError(f"Ray actors died {restarts} times; giving up")
+            new = self._actor(sys_path)
+            self._pool[self._pool.index(actor)] = new
+            return new
+
+        try:
+            while todo or running:
+                while idle and todo:
+                    actor, job = idle.pop(), todo.pop()
+                    running[actor.run.remote(job)] = (actor, job, time.monotonic())
+                done, _ = ray.wait(list(running), num_returns=1, timeout=0.25)
+                for ref in done:
+                    actor, job, since = running.pop(ref)
+                    try:
+                        msg = ray.get(ref)
+                    except ray.exceptions.RayActorError as exc:
+                        on_result(job, lost(job.seed, "harness_error", f"the Ray actor died: {type(exc).__name__}",
+                                            time.monotonic() - since))
+                        idle.append(replace(actor))
+                        continue
+                    except ray.exceptions.RayError as exc:
+                        raise EngineError(f"Ray: {type(exc).__name__}: {exc}") from None
+                    if msg[0] == "error":
+                        raise EngineError(msg[1])
+                    idle.append(actor)
+                    on_result(job, msg[1])
+                now = time.monotonic()
+                for ref, (actor, job, since) in list(running.items()):
+                    if now - since > hard(job):
+                        del running[ref]
+                        ray.kill(actor, no_restart=True)
+                        idle.append(replace(actor))
+                        on_result(job, lost(job.seed, "wall_limit", f"the trial ran {now - since:.1f} s of wall time; "
+                                            "its actor was killed", now - since))
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        ray = self._ray
+        for actor in self._pool:
+            try:
+                ray.kill(actor, no_restart=True)
+            except Exception:  # pragma: no cover - already gone
+                pass
+        self._pool = []
+        if self._started and ray.is_initialized():
+            ray.shutdown()
+            self._started = False
+
+
+def open(workers: int = 1, **options: Any) -> RayEngine:  # noqa: A001
+    return RayEngine(workers, **options)
