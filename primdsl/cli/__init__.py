@@ -28,6 +28,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "graph": ("primdsl.cli.graph", "the task's action-state graph as DOT, Mermaid or SVG"),
     "hand": ("primdsl.cli.hand", "hand profiles"),
     "run": ("primdsl.cli.run", "run the compiled task on a hand profile in a MuJoCo scene (trials, verdicts)"),
+    "sweep": ("primdsl.cli.sweep", "success over a grid of parameter values (each point over the same seeds)"),
+    "tune": ("primdsl.cli.tune", "search parameter values for the most robust success (Optuna, extra [tune])"),
 }
 
 

@@ -28,11 +28,10 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[str]], *, right: Seque
     columns); plain lines without rich."""
     if not _rich():
         return "\n".join("  " + "  ".join(str(c) for c in row).rstrip() for row in [headers, *rows])
-    from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    t = Table(box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False, padding=(0, 1))
+    t = Table(box=None, show_edge=False, pad_edge=False, padding=(0, 1))
     for i, h in enumerate(headers):
         t.add_column(h, justify="right" if i in right else "left", no_wrap=True, overflow="fold")
     for row in rows:
