@@ -31,7 +31,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from primdsl.sim.run import plan, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import plan, wilson  # noqa: E402
+from primdsl.sim.sweep import run_trials  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "bench"))
 from replay import overhead  # noqa: E402

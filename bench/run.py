@@ -43,7 +43,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from primdsl.sim.run import plan, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import plan, wilson  # noqa: E402
+from primdsl.sim.sweep import run_trials  # noqa: E402
 
 TASKS = {"childproof_cap": ROOT / "tasks" / "childproof_cap.prim", "towel_picking": ROOT / "tasks" / "towel_picking.prim"}
 HANDS = {"childproof_cap": ["utah_mit"], "towel_picking": ["fig6_minimal", "yaskawa_4f"]}
@@ -156,7 +157,7 @@ def jobs_speedup(trials: int, seed: int, rounds: int = 1) -> dict[str, Any]:
       results, the last trial running alone) costs.
 
     The fork server is started first, as after a process's first sweep."""
-    from primdsl.sim.sweep import prestart
+    from primdsl.sim.engines.local import prestart
 
     p = plan(TASKS["childproof_cap"], _hand("utah_mit"))
     prestart()

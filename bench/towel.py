@@ -38,7 +38,8 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from primdsl.sim.run import Plan, TrialResult, plan, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import Plan, TrialResult, plan, wilson  # noqa: E402
+from primdsl.sim.sweep import run_trials  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "bench"))
 import replay  # noqa: E402

@@ -118,6 +118,9 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         print("primdsl run: --resume needs --out DIR", file=sys.stderr)
         return EXIT_USAGE
+    if args.engine != "local" and (args.view or args.trace):
+        print("primdsl run: --view and --trace need --engine local", file=sys.stderr)
+        return EXIT_USAGE
     if args.view:
         args.jobs = 1
     faults, status = get_faults(args, "run")
