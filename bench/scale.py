@@ -1,5 +1,5 @@
 """Scaling of the engines: trials per second with 1 and 2 workers on the local engine and
-on a local Ray (2 CPUs), on the same cap seeds, written to bench/scale.json.
+on a local Ray (2 CPUs), on the same cap seeds; the script writes `bench/scale.json`.
 
     python bench/scale.py [--trials N] [--rounds R] [--out bench/scale.json]
 
