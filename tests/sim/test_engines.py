@@ -27,22 +27,40 @@ def same(r) -> dict:
     return {k: v for k, v in r.to_dict().items() if k not in TIMING}
 
 
-def test_ray_gives_the_local_engines_outcomes():
-    pytest.importorskip("ray")
+def test_ray_gives_the_local_engines_outcomes_and_nothing_ends_its_sweep(tmp_path):
+    """On one local Ray of 2 CPUs: the local engine's outcomes seed by seed; then a dead
+    actor, a hung one (killed at the hard limit) and a blow-up are each their trial's
+    classified failure, and the other trials run."""
+    ray = pytest.importorskip("ray")
+    import textwrap
+
+    from primdsl import api
     from primdsl.sim.faults import get_profile
     from primdsl.sim.sweep import run_trials
+    from test_sweep import HOOK
 
-    text = TASK.read_text(encoding="utf-8").replace("at most 16", "at most 2")
-    from primdsl import api
-
-    p = plan(api.loads(text, str(TASK)), UTAH)
+    p = plan(api.loads(TASK.read_text(encoding="utf-8").replace("at most 16", "at most 2"), str(TASK)), UTAH)
     faults = get_profile("default")
     local = run_trials(p, 5, 4, faults=faults, jobs=2)
-    ray = run_trials(p, 5, 4, faults=faults, jobs=2, engine="ray")
-    assert ray.engine == "ray" and ray.jobs == 2
-    assert [r.seed for r in ray.results] == [5, 6, 7, 8]
-    assert [same(r) for r in ray.results] == [same(r) for r in local.results]
-    assert len({r.sim_s for r in local.results}) > 1  # the seeds do differ
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
+    try:
+        on_ray = run_trials(p, 5, 4, faults=faults, jobs=2, engine="ray")
+        assert on_ray.engine == "ray" and on_ray.jobs == 2
+        assert [r.seed for r in on_ray.results] == [5, 6, 7, 8]
+        assert [same(r) for r in on_ray.results] == [same(r) for r in local.results]
+        assert len({r.sim_s for r in local.results}) > 1  # the seeds do differ
+        (tmp_path / "sweep_hooks.py").write_text(textwrap.dedent(HOOK), encoding="utf-8")
+        sys.path.insert(0, str(tmp_path))
+        try:
+            out = run_trials(p, 0, 4, jobs=2, engine="ray", init="sweep_hooks:install", hard_limit=6.0).results
+        finally:
+            sys.path.remove(str(tmp_path))
+    finally:
+        ray.shutdown()
+    assert [r.seed for r in out] == [0, 1, 2, 3]
+    assert out[0].failure == "harness_error" and "actor died" in out[0].detail
+    assert out[1].failure == "wall_limit" and "killed" in out[1].detail
+    assert out[2].failure == "simulation_unstable" and out[3].failure == "loop_bound_exceeded"
 
 
 def _without(monkeypatch, *names: str) -> None:
