@@ -1,5 +1,6 @@
 """Scaling of the engines: trials per second with 1 and 2 workers on the local engine and
-on a local Ray (2 CPUs), on the same cap seeds; the script writes `bench/scale.json`.
+on a local Ray (3 logical CPUs, so that the 1- and the 2-actor engine stay up together;
+an idle actor uses no CPU), on the same cap seeds; the script writes `bench/scale.json`.
 
     python bench/scale.py [--trials N] [--rounds R] [--out bench/scale.json]
 
@@ -57,7 +58,7 @@ def measure(trials: int = 16, rounds: int = 3, seed: int = 100) -> dict[str, Any
     seeds = list(range(seed, seed + trials))
     load_before = _load()
     t0 = time.perf_counter()
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
+    ray.init(num_cpus=3, include_dashboard=False, log_to_driver=False, logging_level="ERROR")  # 1 + 2 actors
     ray_start = time.perf_counter() - t0
     engines = {("local", 1): open_engine("local", 1), ("local", 2): open_engine("local", 2),
                ("ray", 1): open_engine("ray", 1), ("ray", 2): open_engine("ray", 2)}

@@ -17,6 +17,7 @@ from typing import Any, Sequence
 from . import EngineError, Job, MissingExtra, OnResult, lost
 
 _MAX_RESTARTS = 50
+_STARTUP_LIMIT = 120.0  # s for an actor to start
 
 
 def _ray() -> Any:
@@ -92,6 +93,8 @@ class RayEngine:
         self._ray = ray
         self._cls = ray.remote(num_cpus=1, max_restarts=0)(_TrialActor)
         self._pool: list[Any] = []
+        self._starting: dict[Any, tuple[Any, float]] = {}  # ready ref -> (actor, since)
+        self._ready: set[Any] = set()
 
     def __enter__(self) -> "RayEngine":
         return self
@@ -100,7 +103,11 @@ class RayEngine:
         self.close()
 
     def _actor(self, sys_path: tuple[str, ...]) -> Any:
-        return self._cls.remote(sys_path)
+        """A new actor; it takes jobs once its `ready` answers (a trial's hard limit
+        counts from then, not while the cluster finds it a CPU)."""
+        actor = self._cls.remote(sys_path)
+        self._starting[actor.ready.remote()] = (actor, time.monotonic())
+        return actor
 
     def run(self, jobs: Sequence[Job], on_result: OnResult) -> None:
         from primdsl.sim.run import WALL_LIMIT
@@ -113,7 +120,7 @@ class RayEngine:
             self._pool.append(self._actor(sys_path))
         todo = list(reversed(jobs))
         running: dict[Any, tuple[Any, Job, float]] = {}  # ref -> (actor, job, since)
-        idle = list(self._pool)
+        idle = [a for a in self._pool if a in self._ready]
         restarts = 0
 
         def hard(job: Job) -> float:
@@ -122,29 +129,38 @@ class RayEngine:
             wall = float(dict(job.spec.limits).get("wall_limit", WALL_LIMIT))
             return wall + max(10.0, 0.5 * wall)
 
-        def replace(actor: Any) -> Any:
+        def replace(actor: Any) -> None:
             nonlocal restarts
             restarts += 1
             if restarts > _MAX_RESTARTS:
                 raise EngineError(f"Ray actors died {restarts} times; giving up")
-            new = self._actor(sys_path)
-            self._pool[self._pool.index(actor)] = new
-            return new
+            self._ready.discard(actor)
+            self._pool[self._pool.index(actor)] = self._actor(sys_path)
 
         try:
             while todo or running:
                 while idle and todo:
                     actor, job = idle.pop(), todo.pop()
                     running[actor.run.remote(job)] = (actor, job, time.monotonic())
-                done, _ = ray.wait(list(running), num_returns=1, timeout=0.25)
+                done, _ = ray.wait([*running, *self._starting], num_returns=1, timeout=0.25)
                 for ref in done:
+                    if ref in self._starting:
+                        actor, _since = self._starting.pop(ref)
+                        try:
+                            ray.get(ref)
+                        except ray.exceptions.RayError as exc:
+                            raise EngineError(f"a Ray actor did not start: {type(exc).__name__}: {exc}") from None
+                        self._ready.add(actor)
+                        if actor in self._pool:
+                            idle.append(actor)
+                        continue
                     actor, job, since = running.pop(ref)
                     try:
                         msg = ray.get(ref)
                     except ray.exceptions.RayActorError as exc:
                         on_result(job, lost(job.seed, "harness_error", f"the Ray actor died: {type(exc).__name__}",
                                             time.monotonic() - since))
-                        idle.append(replace(actor))
+                        replace(actor)
                         continue
                     except ray.exceptions.RayError as exc:
                         raise EngineError(f"Ray: {type(exc).__name__}: {exc}") from None
@@ -157,9 +173,13 @@ class RayEngine:
                     if now - since > hard(job):
                         del running[ref]
                         ray.kill(actor, no_restart=True)
-                        idle.append(replace(actor))
+                        replace(actor)
                         on_result(job, lost(job.seed, "wall_limit", f"the trial ran {now - since:.1f} s of wall time; "
                                             "its actor was killed", now - since))
+                for ref, (actor, since) in list(self._starting.items()):
+                    if now - since > _STARTUP_LIMIT:
+                        raise EngineError(f"no Ray actor started within {_STARTUP_LIMIT:g} s (does the cluster have "
+                                          f"{self.workers} CPUs free?)")
         except BaseException:
             self.close()
             raise
@@ -172,6 +192,8 @@ class RayEngine:
             except Exception:  # pragma: no cover - already gone
                 pass
         self._pool = []
+        self._starting.clear()
+        self._ready.clear()
         if self._started and ray.is_initialized():
             ray.shutdown()
             self._started = False
