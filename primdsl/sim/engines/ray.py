@@ -54,6 +54,15 @@ def check_address(address: str, timeout: float = 3.0) -> None:
     """A one-line EngineError when ``HOST:PORT`` (or ``ray://HOST:PORT``) does not answer;
     Ray itself would retry for a minute."""
     if address == "auto":
+        import os
+        import tempfile
+        from pathlib import Path
+
+        env = os.environ.get("RAY_ADDRESS")
+        if env and env != "auto":
+            return check_address(env, timeout)
+        if not env and not (Path(tempfile.gettempdir()) / "ray" / "ray_current_cluster").exists():
+            raise EngineError("--address auto: no Ray cluster runs on this node (start one with 'ray start --head')")
         return
     hostport = address.split("://", 1)[-1]
     host, _, port = hostport.rpartition(":")
