@@ -2,13 +2,15 @@
 on a local Ray (3 logical CPUs, so that the 1- and the 2-actor engine stay up together;
 an idle actor uses no CPU), on the same cap seeds; the script writes `bench/scale.json`.
 
-    python bench/scale.py [--trials N] [--rounds R] [--out bench/scale.json]
+    python bench/scale.py [--trials N] [--rounds R] [--out FILE.json]
 
 Each engine is opened once and warmed up (its workers have built the plan) before it is
 timed, so the numbers are the steady cost per trial, not the start of a pool or of Ray
-(that is reported apart: ``ray_start_s``). The rounds interleave the four cells (local 1,
-local 2, ray 1, ray 2) and each cell keeps its best round (the machine's two cores are
-shared; the load average is recorded before and after). Ratios:
+(that is reported apart: ``ray_start_s``). Each round runs the same seeds on the four
+cells (local 1, local 2, ray 1, ray 2) one after the other, in an order rotated from
+round to round; a ratio is taken within each round and the median over the rounds is
+reported (the machine's two cores are shared: the load average is recorded each
+round). Ratios:
 
 * ``ray_cost_ratio_1`` / ``ray_cost_ratio_2``: wall per trial on Ray over local, with 1
   and 2 workers (the bar: at most 1.1);
@@ -50,7 +52,12 @@ def _timed(eng: Any, spec: Any, seeds: list[int]) -> tuple[float, dict[int, Any]
     return time.perf_counter() - t0, got
 
 
-def measure(trials: int = 16, rounds: int = 3, seed: int = 100) -> dict[str, Any]:
+CELLS = [("local", 1), ("local", 2), ("ray", 1), ("ray", 2)]
+
+
+def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any]:
+    import statistics
+
     import ray
 
     p = plan(ROOT / "tasks" / "childproof_cap.prim", ROOT / "hand_profiles" / "utah_mit.toml")
@@ -60,42 +67,50 @@ def measure(trials: int = 16, rounds: int = 3, seed: int = 100) -> dict[str, Any
     t0 = time.perf_counter()
     ray.init(num_cpus=3, include_dashboard=False, log_to_driver=False, logging_level="ERROR")  # 1 + 2 actors
     ray_start = time.perf_counter() - t0
-    engines = {("local", 1): open_engine("local", 1), ("local", 2): open_engine("local", 2),
-               ("ray", 1): open_engine("ray", 1), ("ray", 2): open_engine("ray", 2)}
+    engines = {cell: open_engine(cell[0], cell[1]) for cell in CELLS}
     warm = list(range(seed - 2, seed))
     for eng in engines.values():  # workers started, plans built, caches warm
         _timed(eng, spec, warm)
-    best: dict[tuple[str, int], float] = {}
+    walls: dict[tuple[str, int], list[float]] = {cell: [] for cell in CELLS}
     outcomes: dict[tuple[str, int], list[dict[str, Any]]] = {}
-    walls: dict[str, list[float]] = {}
+    loads = []
     try:
-        for _ in range(rounds):
-            for key, eng in engines.items():
-                wall, got = _timed(eng, spec, seeds)
-                walls.setdefault(f"{key[0]}_{key[1]}", []).append(round(wall, 3))
-                best[key] = min(best.get(key, wall), wall)
-                outcomes[key] = _outcomes(got)
+        for k in range(rounds):
+            order = CELLS[k % 4:] + CELLS[:k % 4]  # rotated, so that no cell always runs first
+            for cell in order:
+                wall, got = _timed(engines[cell], spec, seeds)
+                walls[cell].append(wall)
+                outcomes[cell] = _outcomes(got)
+            loads.append(_load()[0])
     finally:
         for eng in engines.values():
             eng.close()
         ray.shutdown()
-    per = {f"{e}_{w}": round(best[(e, w)] / trials, 4) for e, w in best}
+
+    def ratios(a: tuple[str, int], b: tuple[str, int]) -> list[float]:
+        return [x / y for x, y in zip(walls[a], walls[b])]
+
+    pairs = {"ray_cost_ratio_1": ratios(("ray", 1), ("local", 1)),
+             "ray_cost_ratio_2": ratios(("ray", 2), ("local", 2)),
+             "speedup_local": ratios(("local", 1), ("local", 2)),
+             "speedup_ray": ratios(("ray", 1), ("ray", 2))}
+    best = {cell: min(w) for cell, w in walls.items()}
     return {
         "trials": trials, "rounds": rounds, "seeds": [seeds[0], seeds[-1]], "cpus": os.cpu_count(),
-        "load_before": load_before, "load_after": _load(), "ray_start_s": round(ray_start, 2),
-        "wall_per_trial_s": per, "walls_s": walls,
-        "ray_cost_ratio_1": round(best[("ray", 1)] / best[("local", 1)], 3),
-        "ray_cost_ratio_2": round(best[("ray", 2)] / best[("local", 2)], 3),
-        "speedup_local": round(best[("local", 1)] / best[("local", 2)], 3),
-        "speedup_ray": round(best[("ray", 1)] / best[("ray", 2)], 3),
+        "load_before": load_before, "load_per_round": loads, "load_after": _load(),
+        "ray_start_s": round(ray_start, 2),
+        "wall_per_trial_s": {f"{e}_{w}": round(best[(e, w)] / trials, 4) for e, w in CELLS},
+        **{k: round(statistics.median(v), 3) for k, v in pairs.items()},
+        "per_round": {k: [round(x, 3) for x in v] for k, v in pairs.items()},
+        "walls_s": {f"{e}_{w}": [round(x, 3) for x in walls[(e, w)]] for e, w in CELLS},
         "same_outcomes": len({json.dumps(o) for o in outcomes.values()}) == 1,
     }
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--trials", type=int, default=16)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--trials", type=int, default=12, help="seeds per cell and round")
+    ap.add_argument("--rounds", type=int, default=6)
     ap.add_argument("--out", default=str(ROOT / "bench" / "scale.json"))
     args = ap.parse_args(argv)
     m = measure(args.trials, args.rounds)
