@@ -107,15 +107,39 @@ def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any
     }
 
 
+BARS = {"ray_cost_ratio_1": ("<=", 1.1), "ray_cost_ratio_2": ("<=", 1.1), "speedup_local": (">=", 1.8),
+        "speedup_ray": (">=", 1.8)}
+
+
+def markdown(m: dict[str, Any]) -> str:
+    """The ratios as a table (docs/scale.md), with the load they were taken under."""
+    lines = ["| ratio | median | per round | bar |", "| --- | --- | --- | --- |"]
+    for key, (op, bar) in BARS.items():
+        ok = m[key] <= bar if op == "<=" else m[key] >= bar
+        lines.append(f"| `{key}` | {m[key]:.3f} | {', '.join(f'{x:.2f}' for x in m['per_round'][key])} | "
+                     f"{op} {bar} ({'met' if ok else 'not met'}) |")
+    per = ", ".join(f"{k} {v:.3f} s" for k, v in m["wall_per_trial_s"].items())
+    lines += ["", f"{m['trials']} seeds a cell and round, {m['rounds']} rounds; best wall per trial: {per}; "
+              f"same outcomes on every cell: {m['same_outcomes']}; a local Ray started in {m['ray_start_s']} s. "
+              f"Load average (1 min) {m['load_before'][0]} before, {', '.join(map(str, m['load_per_round']))} "
+              f"after each round ({m['cpus']} CPUs)."]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=12, help="seeds per cell and round")
     ap.add_argument("--rounds", type=int, default=6)
     ap.add_argument("--out", default=str(ROOT / "bench" / "scale.json"))
+    ap.add_argument("--markdown", metavar="FILE.json", help="print the table of a saved run and stop")
     args = ap.parse_args(argv)
+    if args.markdown:
+        print(markdown(json.loads(Path(args.markdown).read_text(encoding="utf-8"))))
+        return 0
     m = measure(args.trials, args.rounds)
     text = json.dumps(m, indent=2)
     print(text)
+    print(markdown(m))
     if args.out != "-":
         Path(args.out).write_text(text + "\n", encoding="utf-8")
     return 0
