@@ -190,12 +190,15 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
 # ---------------------------------------------------------------------- --out DIR of run
 def write_out(out: str | Path, summary: Summary, text: str) -> list[Path]:
     """Write the files of ``run --out DIR`` (created): ``trials.jsonl`` (rewritten in seed
-    order), ``summary.json`` (the JSON of ``primdsl run``, without the results),
+    order, keeping journalled seeds outside the summary), ``summary.json`` (the JSON of ``primdsl run``, without the results),
     ``summary.txt`` and, with matplotlib, ``<scene>.png`` (the kit's figure of the
     recorded trial) and ``sweep.png`` (outcome per seed, failures by class, times)."""
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
-    written = [_write_lines(d / JOURNAL, (json.dumps(r.to_dict()) for r in summary.results))]
+    rows = {r.seed: r.to_dict() for r in summary.results}
+    for row in _read_rows(d / JOURNAL):  # journalled seeds outside this summary's range stay
+        rows.setdefault(int(row["seed"]), row)
+    written = [_write_lines(d / JOURNAL, (json.dumps(rows[s]) for s in sorted(rows)))]
     written.append(_write_text(d / "summary.json", json.dumps(summary.to_dict(trials=False), indent=2) + "\n"))
     try:
         import matplotlib  # noqa: F401
@@ -519,8 +522,10 @@ def write_sweep_out(out: str | Path, result: SweepResult, text: str) -> list[Pat
     a heat map for two)."""
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
-    written = [_write_lines(d / JOURNAL, (json.dumps({"values": p.values, **r.to_dict()})
-                                          for p in result.points for r in p.results))]
+    rows = {(_key(p.values), r.seed): {"values": p.values, **r.to_dict()} for p in result.points for r in p.results}
+    for row in _read_rows(d / JOURNAL):  # journalled trials outside this sweep's seeds stay
+        rows.setdefault((_key(row.get("values") or {}), int(row["seed"])), row)
+    written = [_write_lines(d / JOURNAL, (json.dumps(rows[k]) for k in sorted(rows)))]
     written.append(_write_text(d / "sweep.json", json.dumps(result.to_dict(), indent=2) + "\n"))
     if len(result.ranges) in (1, 2):
         try:

@@ -129,3 +129,11 @@ def test_a_cut_line_is_dropped_and_another_run_refused(bound1, tmp_path, capsys)
         err = capsys.readouterr().err
         assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err
     assert (out / JOURNAL).read_text(encoding="utf-8").count("\n") == 1
+
+
+def test_resuming_fewer_seeds_keeps_the_others(bound1, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", str(bound1), "--hand", UTAH, "--trials", "3", "--out", str(out), "-q"]) == 1
+    assert main(["run", str(bound1), "--hand", UTAH, "--trials", "2", "--out", str(out), "-q", "--resume"]) == 1
+    assert "resumed: 2 trials read back from the journal, 0 run now" in capsys.readouterr().out
+    assert [r["seed"] for r in _rows(out)] == [0, 1, 2]
