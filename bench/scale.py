@@ -1,29 +1,34 @@
-"""Scaling of the engines: trials per second with 1 and 2 workers on the local engine and
-on a local Ray (3 logical CPUs, so that the 1- and the 2-actor engine stay up together;
-an idle actor uses no CPU), on the same cap seeds; the script writes `bench/scale.json`.
+"""How the check scales, and how fast it refuses what it must refuse.
 
-    python bench/scale.py [--trials N] [--rounds R] [--out FILE.json]
+    python bench/scale.py [--reps 3] [--format text|json] [--out bench/scale.json]
 
-Each engine is opened once and warmed up (its workers have built the plan) before it is
-timed, so the numbers are the steady cost per trial, not the start of a pool or of Ray
-(that is reported apart: ``ray_start_s``). Each round runs the same seeds on the four
-cells (local 1, local 2, ray 1, ray 2) one after the other, in an order rotated from
-round to round; a ratio is taken within each round and the median over the rounds is
-reported (the machine's two cores are shared: the load average is recorded each
-round). Ratios:
+Each timing is the best of `--reps` runs; the machine's two cores are shared, so the
+numbers that matter are ratios taken in this one run, and the load average is recorded
+with them.
 
-* ``ray_cost_ratio_1`` / ``ray_cost_ratio_2``: wall per trial on Ray over local, with 1
-  and 2 workers (the bar: at most 1.1);
-* ``speedup_local`` / ``speedup_ray``: trials per second with 2 workers over 1 (the bar:
-  at least 1.8);
-* ``same_outcomes``: every cell gave the same per-trial outcomes.
+* ``chain``: a chain of N states (``state sK { Press1(f1) }``, ``transition sK -> sK+1``)
+  for N = 1,000 and 10,000: the wall of ``primdsl check`` in a new process and the CPU
+  time of ``api.loads`` in this one; ``chain_ratio_10k_1k`` is the 10,000-state CPU time
+  over the 1,000-state one (10 for a linear check, 100 for a quadratic one),
+  ``chain_10k_check_s`` the wall of checking 10,000 states (the bar: under 3 s) and
+  ``chain_10k_check_cpu_s`` its CPU time (what another process's load changes least);
+* ``p012``: forty expressions nested too deeply in a 100 kB file (each used to parse the
+  whole file again);
+* ``comments``: the towel task with a 28-character ``####`` banner and with a line of 20
+  ``# `` (each used to cost seconds to minutes), over the towel task as it is;
+* ``params``: 5,000 parameters each defined from the next, and a cycle of 300 (M008);
+* ``refusals``: ``primdsl check`` of ``/dev/zero`` and of a 200 MB file (F003): wall and
+  exit code.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import resource
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -31,117 +36,147 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from primdsl.sim.engines import Job, open_engine, spec_of  # noqa: E402
-from primdsl.sim.run import plan  # noqa: E402
-
-TIMING = {"wall_s", "physics_s", "run_s"}
+TOWEL = ROOT / "tasks" / "towel_picking.prim"
 
 
-def _load() -> list[float]:
-    return [round(x, 2) for x in os.getloadavg()]
+def chain(n: int) -> str:
+    out = ["task chain", "finger f1", "face 1 normal (0, 0, 1)"]
+    out += [f"state s{i} {{ Press1(f1) }}" for i in range(n)]
+    out += [f"transition s{i} -> s{i + 1}" for i in range(n - 1)]
+    return "\n".join(out) + "\n"
 
 
-def _outcomes(results: dict[int, Any]) -> list[dict[str, Any]]:
-    return [{k: v for k, v in results[s].to_dict().items() if k not in TIMING} for s in sorted(results)]
+def deep_file(count: int = 40, size: int = 100_000) -> str:
+    deep = "(1 N + " * 130 + "1 N" + ")" * 130
+    out = ["task deep", "finger f1", "face 1 normal (0, 0, 1)"] + [f"param d{i} = {deep}" for i in range(count)]
+    i = 0
+    while sum(len(x) + 1 for x in out) < size:
+        out.append(f'param q{i} = {i} N "filler of a large file"')
+        i += 1
+    return "\n".join(out + ["state a { Press1(f1) }"]) + "\n"
 
 
-def _timed(eng: Any, spec: Any, seeds: list[int]) -> tuple[float, dict[int, Any]]:
-    got: dict[int, Any] = {}
-    t0 = time.perf_counter()
-    eng.run([Job(s, spec, s) for s in seeds], lambda job, r: got.__setitem__(job.seed, r))
-    return time.perf_counter() - t0, got
+def params(n: int, cycle: bool) -> str:
+    ps = [f"param p{i} = p{(i + 1) % n if cycle else i + 1} + 1 N" for i in range(n)]
+    return "\n".join(["task params", "finger f1", "face 1 normal (0, 0, 1)", *ps, *([] if cycle else [f"param p{n} = 1 N"]),
+                      "state a {", "    Press1(f1)", "    set Press1 { force = p0 }", "}"]) + "\n"
 
 
-CELLS = [("local", 1), ("local", 2), ("ray", 1), ("ray", 2)]
+def _cli(path: str, reps: int) -> tuple[float, float, int, str]:
+    """Best wall and best CPU time (user + system) of `primdsl check PATH` in a new
+    process, its exit code and last line. The CPU time is what the load of the machine
+    changes least."""
+    best, cpu, code, last = float("inf"), float("inf"), -1, ""
+    for _ in range(reps):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        p = subprocess.run([sys.executable, "-m", "primdsl", "check", path], capture_output=True, text=True, cwd=ROOT, timeout=600)
+        best = min(best, time.perf_counter() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = min(cpu, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+        code = p.returncode
+        lines = (p.stdout + p.stderr).strip().splitlines()
+        last = lines[-1] if lines else ""
+    return best, cpu, code, last
 
 
-def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any]:
-    import statistics
+def _cpu(text: str, reps: int) -> tuple[float, list[str]]:
+    """Best CPU time of `api.loads(text)` in this process, and the codes it reported."""
+    from primdsl import api
 
-    import ray
-
-    p = plan(ROOT / "tasks" / "childproof_cap.prim", ROOT / "hand_profiles" / "utah_mit.toml")
-    spec = spec_of(p, None, wall_limit=60.0)
-    seeds = list(range(seed, seed + trials))
-    load_before = _load()
-    t0 = time.perf_counter()
-    ray.init(num_cpus=3, include_dashboard=False, log_to_driver=False, logging_level="ERROR")  # 1 + 2 actors
-    ray_start = time.perf_counter() - t0
-    engines = {cell: open_engine(cell[0], cell[1]) for cell in CELLS}
-    warm = list(range(seed - 2, seed))
-    for eng in engines.values():  # workers started, plans built, caches warm
-        _timed(eng, spec, warm)
-    walls: dict[tuple[str, int], list[float]] = {cell: [] for cell in CELLS}
-    outcomes: dict[tuple[str, int], list[dict[str, Any]]] = {}
-    loads = []
-    try:
-        for k in range(rounds):
-            order = CELLS[k % 4:] + CELLS[:k % 4]  # rotated, so that no cell always runs first
-            for cell in order:
-                wall, got = _timed(engines[cell], spec, seeds)
-                walls[cell].append(wall)
-                outcomes[cell] = _outcomes(got)
-            loads.append(_load()[0])
-    finally:
-        for eng in engines.values():
-            eng.close()
-        ray.shutdown()
-
-    def ratios(a: tuple[str, int], b: tuple[str, int]) -> list[float]:
-        return [x / y for x, y in zip(walls[a], walls[b])]
-
-    pairs = {"ray_cost_ratio_1": ratios(("ray", 1), ("local", 1)),
-             "ray_cost_ratio_2": ratios(("ray", 2), ("local", 2)),
-             "speedup_local": ratios(("local", 1), ("local", 2)),
-             "speedup_ray": ratios(("ray", 1), ("ray", 2))}
-    best = {cell: min(w) for cell, w in walls.items()}
-    return {
-        "trials": trials, "rounds": rounds, "seeds": [seeds[0], seeds[-1]], "cpus": os.cpu_count(),
-        "load_before": load_before, "load_per_round": loads, "load_after": _load(),
-        "ray_start_s": round(ray_start, 2),
-        "wall_per_trial_s": {f"{e}_{w}": round(best[(e, w)] / trials, 4) for e, w in CELLS},
-        **{k: round(statistics.median(v), 3) for k, v in pairs.items()},
-        "per_round": {k: [round(x, 3) for x in v] for k, v in pairs.items()},
-        "walls_s": {f"{e}_{w}": [round(x, 3) for x in walls[(e, w)]] for e, w in CELLS},
-        "same_outcomes": len({json.dumps(o) for o in outcomes.values()}) == 1,
-    }
+    best, found = float("inf"), []
+    for _ in range(reps):
+        t0 = time.process_time()
+        doc = api.loads(text, "bench.prim")
+        best = min(best, time.process_time() - t0)
+        found = sorted({d.code for d in doc.diagnostics})
+    return best, found
 
 
-BARS = {"ray_cost_ratio_1": ("<=", 1.1), "ray_cost_ratio_2": ("<=", 1.1), "speedup_local": (">=", 1.8),
-        "speedup_ray": (">=", 1.8)}
+def measure(reps: int) -> dict[str, Any]:
+    from primdsl import api
 
+    api.loads(TOWEL.read_text(encoding="utf-8"), str(TOWEL))  # the parser's tables, loaded once
+    out: dict[str, Any] = {"load_avg_before": [round(x, 2) for x in os.getloadavg()]}
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
 
-def markdown(m: dict[str, Any]) -> str:
-    """The ratios as a table (docs/scale.md), with the load they were taken under."""
-    lines = ["| ratio | median | per round | bar |", "| --- | --- | --- | --- |"]
-    for key, (op, bar) in BARS.items():
-        ok = m[key] <= bar if op == "<=" else m[key] >= bar
-        lines.append(f"| `{key}` | {m[key]:.3f} | {', '.join(f'{x:.2f}' for x in m['per_round'][key])} | "
-                     f"{op} {bar} ({'met' if ok else 'not met'}) |")
-    per = ", ".join(f"{k} {v:.3f} s" for k, v in m["wall_per_trial_s"].items())
-    lines += ["", f"{m['trials']} seeds a cell and round, {m['rounds']} rounds; best wall per trial: {per}; "
-              f"same outcomes on every cell: {m['same_outcomes']}; a local Ray started in {m['ray_start_s']} s. "
-              f"Load average (1 min) {m['load_before'][0]} before, {', '.join(map(str, m['load_per_round']))} "
-              f"after each round ({m['cpus']} CPUs)."]
-    return "\n".join(lines)
+        def file(name: str, text: str) -> str:
+            p = d / name
+            p.write_text(text, encoding="utf-8")
+            return str(p)
+
+        rows = {}
+        for n in (1000, 10000):
+            text = chain(n)
+            path = file(f"chain{n}.prim", text)
+            wall, check_cpu, code, _ = _cli(path, reps)
+            cpu, found = _cpu(text, reps if n > 1000 else 3 * reps)  # the small one: more tries against noise
+            rows[n] = {"states": n, "bytes": len(text), "check_wall_s": round(wall, 3), "check_cpu_s": round(check_cpu, 3),
+                       "exit": code, "loads_cpu_s": round(cpu, 3), "codes": found}
+        out["chain"] = list(rows.values())
+        out["chain_ratio_10k_1k"] = round(rows[10000]["loads_cpu_s"] / rows[1000]["loads_cpu_s"], 2)
+        out["chain_10k_check_s"] = rows[10000]["check_wall_s"]
+        out["chain_10k_check_cpu_s"] = rows[10000]["check_cpu_s"]
+
+        text = deep_file()
+        cpu, found = _cpu(text, reps)
+        wall, _, code, _ = _cli(file("deep.prim", text), reps)
+        out["p012"] = {"bytes": len(text), "loads_cpu_s": round(cpu, 3), "check_wall_s": round(wall, 3), "exit": code, "codes": found}
+
+        towel = TOWEL.read_text(encoding="utf-8")
+        k = towel.index("\nstate ")
+        base, _ = _cpu(towel, reps)
+        out["comments"] = {"towel_cpu_s": round(base, 4)}
+        for name, line in (("banner28", "#" * 28), ("hashes20", "# " * 20), ("trailing", "# note" + " " * 40)):
+            for nl in ("\n", "\r\n"):
+                t = (towel[:k] + "\n" + line + towel[k:]).replace("\n", nl)
+                cpu, _ = _cpu(t, reps)
+                out["comments"][name + ("_crlf" if nl != "\n" else "")] = round(cpu / base, 2)
+
+        out["params"] = {}
+        for name, text in (("chain5000", params(5000, False)), ("cycle300", params(300, True))):
+            cpu, found = _cpu(text, reps)
+            out["params"][name] = {"loads_cpu_s": round(cpu, 3), "codes": found}
+
+        big = d / "big.prim"
+        with open(big, "wb") as fh:  # sparse: 200 MB on paper, no disk
+            fh.truncate(200 * 1024 * 1024)
+        out["refusals"] = {}
+        for name, path in (("dev_zero", "/dev/zero"), ("file_200MB", str(big))):
+            if name == "dev_zero" and not os.path.exists(path):
+                continue
+            wall, _, code, last = _cli(path, 1)
+            out["refusals"][name] = {"check_wall_s": round(wall, 3), "exit": code, "last_line": last}
+    out["load_avg_after"] = [round(x, 2) for x in os.getloadavg()]
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--trials", type=int, default=12, help="seeds per cell and round")
-    ap.add_argument("--rounds", type=int, default=6)
-    ap.add_argument("--out", default=str(ROOT / "bench" / "scale.json"))
-    ap.add_argument("--markdown", metavar="FILE.json", help="print the table of a saved run and stop")
-    args = ap.parse_args(argv)
-    if args.markdown:
-        print(markdown(json.loads(Path(args.markdown).read_text(encoding="utf-8"))))
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--format", choices=("text", "json"), default="text")
+    ap.add_argument("--out", type=Path, help="also write the JSON here")
+    a = ap.parse_args(argv)
+    m = measure(a.reps)
+    if a.out:
+        a.out.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
+    if a.format == "json":
+        print(json.dumps(m, indent=2))
         return 0
-    m = measure(args.trials, args.rounds)
-    text = json.dumps(m, indent=2)
-    print(text)
-    print(markdown(m))
-    if args.out != "-":
-        Path(args.out).write_text(text + "\n", encoding="utf-8")
+    for r in m["chain"]:
+        print(f"chain of {r['states']:>6} states ({r['bytes'] // 1000} kB): check {r['check_wall_s']:.2f} s wall "
+              f"({r['check_cpu_s']:.2f} s CPU), "
+              f"api.loads {r['loads_cpu_s']:.2f} s CPU, exit {r['exit']}")
+    print(f"10,000 over 1,000 states (CPU): {m['chain_ratio_10k_1k']} (linear: 10)")
+    p = m["p012"]
+    print(f"40 x P012 in {p['bytes'] // 1000} kB: api.loads {p['loads_cpu_s']:.2f} s CPU, check {p['check_wall_s']:.2f} s wall")
+    print("comment lines in the towel task, over the towel task: " +
+          ", ".join(f"{k} {v}" for k, v in m["comments"].items() if k != "towel_cpu_s"))
+    print("parameters: " + ", ".join(f"{k} {v['loads_cpu_s']:.2f} s {v['codes']}" for k, v in m["params"].items()))
+    for k, v in m["refusals"].items():
+        print(f"check {k}: {v['check_wall_s']:.2f} s, exit {v['exit']}: {v['last_line']}")
+    print(f"load average {m['load_avg_before']} -> {m['load_avg_after']}")
     return 0
 
 

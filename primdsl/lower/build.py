@@ -21,6 +21,7 @@ carries a bound; every failure is a named `PFailure`.
 """
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass, field
 
 from .. import ir
@@ -68,6 +69,12 @@ class _Builder:
             f.name: P.PFailure(name=f.name, description=f.description, span=f.span) for f in self.task.failures
         }
         self.used_failures: set[str] = set()
+        # transitions by the state they leave and the one they enter (looked up per state)
+        self.out_of: dict[str, list[ir.Transition]] = {}
+        self.into: dict[str, list[ir.Transition]] = {}
+        for t in self.task.transitions:
+            self.out_of.setdefault(t.source, []).append(t)
+            self.into.setdefault(t.target, []).append(t)
 
     # ------------------------------------------------------------------ helpers
     def fail(self, name: str) -> str:
@@ -280,7 +287,7 @@ class _Builder:
         seq: list[P.PState] = []
         # acquisition, built only if some entry needs it
         grasp = next((g for g in sl.grasps if g.acquire), None)
-        incoming = [t for t in self.task.transitions if t.target == s.name]
+        incoming = self.into.get(s.name, [])
         wants_acquire = grasp is not None and (
             any(self.needs_acquire(s.name, t) for t in incoming) or s.name == self.task.initial_state
         )
@@ -398,14 +405,13 @@ class _Builder:
 
     def exits(self, s: ir.State, body_steps: dict[str, str]) -> list[P.PGuard]:
         out = [self.guard("exit", g, body_steps) for g in s.guards if isinstance(g, ir.When)]
-        for t in self.task.transitions:
-            if t.source != s.name:
-                continue
+        leaving = self.out_of.get(s.name, [])
+        for t in leaving:
             first = self.transition_entry(t)
             out.append(P.PGuard(kind="exit", cond=self.low.cond(t.when) if t.when is not None else P.PTrue(), target=first,
                                 bound=t.bound, counter=f"{t.source}->{t.target}" if t.bound else None,
                                 on_exceed=self.fail("loop_bound_exceeded") if t.bound else None, span=t.span))
-        if not any(t.source == s.name for t in self.task.transitions) and s.name == self.scope.goal:
+        if not leaving and s.name == self.scope.goal:
             out.append(P.PGuard(kind="exit", cond=P.PTrue(), target="done"))
         return out
 
@@ -487,6 +493,16 @@ def lower_task(scope: Scope, *, caps=None, hand_name: str | None = None) -> tupl
     `caps` maps task fingers to `checks.FingerCaps` of a hand (force sensing, force
     limit) for the hand-specific checks. Returns (None, diagnostics) on errors.
     """
+    enabled = gc.isenabled()
+    gc.disable()  # as in loader.load_text: many objects, few freed, nothing cyclic to find
+    try:
+        return _lower(scope, caps, hand_name)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _lower(scope: Scope, caps, hand_name: str | None) -> tuple[P.Program | None, list[Diagnostic]]:
     from .checks import check_program
 
     sink = Sink()

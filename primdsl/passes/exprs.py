@@ -8,11 +8,15 @@ has been reported (so one mistake is reported once). Unknown names get N005 with
 """
 from __future__ import annotations
 
+import math
+
 from ..records import record
 
 from .. import ir
 from .. import units as U
-from ..diagnostics import Sink, did_you_mean
+from ..diagnostics import Note, Sink, did_you_mean
+from .order import components, expr_refs, is_cycle
+from .values import Folder
 from .scope import ENV, HAND, Scope
 
 
@@ -53,31 +57,60 @@ class Typer:
     def __init__(self, scope: Scope, sink: Sink) -> None:
         self.scope = scope
         self.sink = sink
-        self._param_types: dict[str, Ty] = {}
-        self._sensed_types: dict[str, Ty] = {}
-        self._busy: set[str] = set()
+        self._value_types: dict[str, Ty] = {}  # parameters and sensed values typed so far
         self._labels = _action_labels(scope)
+        self._folder: Folder | None = None
 
     # ------------------------------------------------------------------ names
     def value_type(self, name: str) -> Ty | None:
         """Type of a parameter or sensed value, None if there is no such name."""
-        if name in self.scope.params:
-            if name not in self._param_types:
-                if name in self._busy:
-                    return UNKNOWN
-                self._busy.add(name)
-                self._param_types[name] = self.expr(self.scope.params[name].value)
-                self._busy.discard(name)
-            return self._param_types[name]
-        if name in self.scope.sensed:
-            if name not in self._sensed_types:
-                if name in self._busy:
-                    return UNKNOWN
-                self._busy.add(name)
-                self._sensed_types[name] = self.expr(self.scope.sensed[name].value)
-                self._busy.discard(name)
-            return self._sensed_types[name]
-        return BUILTIN_VALUES.get(name)
+        if name in self._value_types:
+            return self._value_types[name]
+        if self._defining(name) is None:
+            return BUILTIN_VALUES.get(name)
+        self._resolve(name)
+        return self._value_types[name]
+
+    def _defining(self, name: str) -> ir.Expr | None:
+        """The expression that defines a parameter (or else a sensed value) of this name."""
+        p = self.scope.params.get(name)
+        if p is not None:
+            return p.value
+        s = self.scope.sensed.get(name)
+        return s.value if s is not None else None
+
+    def _resolve(self, name: str) -> None:
+        """Type `name` and every value it depends on, dependencies first (no recursion
+        along a chain of definitions, however long). A parameter on a cycle is M008 and
+        of unknown type; so is a sensed value on one (without a diagnostic)."""
+        def succ(n: str) -> list[str]:
+            e = self._defining(n)
+            return [r for r in expr_refs(e) if r not in self._value_types and self._defining(r) is not None] if e is not None else []
+
+        for comp in components([name], succ):
+            if is_cycle(comp, succ):
+                for n in comp:
+                    self._value_types[n] = UNKNOWN
+                self._report_cycle([n for n in comp if n in self.scope.params])
+                continue
+            n = comp[0]
+            self._value_types[n] = UNKNOWN  # while typing itself (never read: not a cycle)
+            self._value_types[n] = self.expr(self._defining(n))  # type: ignore[arg-type]
+
+    def _report_cycle(self, names: list[str]) -> None:
+        """One M008 for the parameters of one cycle, at the first of them in the file."""
+        if not names:
+            return
+        spans = {n: self.scope.params[n].span for n in names}
+        names.sort(key=lambda n: (spans[n].file, spans[n].line, spans[n].col) if spans[n] else ("", 0, 0))
+        first, rest = names[0], names[1:]
+        through = ""
+        if rest:
+            shown = ", ".join(f"'{n}'" for n in rest[:4])
+            through = f" through {shown}" + (f" and {len(rest) - 4} more" if len(rest) > 4 else "")
+        self.sink.error("M008", f"parameter '{first}' is defined in terms of itself{through}", spans[first],
+                        notes=[Note(f"'{n}' is defined here", spans[n]) for n in rest[:3] if spans[n]],
+                        help="give one parameter of the loop a value of its own")
 
     def _unknown(self, name: str, span, what: str = "name") -> Ty:
         cands = [*self.scope.params, *self.scope.sensed, *BUILTIN_VALUES, *self._labels]
@@ -119,7 +152,7 @@ class Typer:
         try:
             return Ty("q", U.parse_unit(e.unit).dim)
         except U.UnitError as exc:
-            self.sink.error("U002", str(exc), e.span)
+            self.sink.error(exc.code, str(exc), e.span)
             return UNKNOWN
 
     def _vector(self, e: ir.Vector) -> Ty:
@@ -128,7 +161,7 @@ class Typer:
             try:
                 unit_dim = U.parse_unit(e.unit).dim
             except U.UnitError as exc:
-                self.sink.error("U002", str(exc), e.span)
+                self.sink.error(exc.code, str(exc), e.span)
                 return UNKNOWN
         for item in e.items:
             t = self.expr(item)
@@ -181,7 +214,7 @@ class Typer:
             try:
                 U.parse_unit(unit)
             except U.UnitError as exc:
-                self.sink.error("U002", f"{exc} (in '{unit}')", e.right.span)
+                self.sink.error(exc.code, f"{exc} (in '{unit}')", e.right.span)
                 return UNKNOWN
         a, b = self.expr(e.left), self.expr(e.right)
         if "?" in (a.kind, b.kind):
@@ -308,27 +341,61 @@ class Typer:
                         self.sink.error("U003", f"this number has no unit; expected {other.describe()}", plain.span)
                     else:
                         self.sink.error("U001", f"cannot compare {a.describe()} with {b.describe()}", c.span)
-            self.expect(c.hold, U.TIME, "a hold time")
+            self.expect_sign(c.hold, U.TIME, "a hold time", "V013", zero_ok=True)
         elif isinstance(c, ir.Truthy):
             t = self.expr(c.expr)
             if t.kind not in ("b", "?"):
                 self.sink.error("U001", f"a condition is needed here, not {t.describe()}", c.span,
                                 help="compare it, e.g. ... > 0.5 N")
-            self.expect(c.hold, U.TIME, "a hold time")
+            self.expect_sign(c.hold, U.TIME, "a hold time", "V013", zero_ok=True)
 
-    def expect(self, e: ir.Expr | None, dim: U.Dim, what: str) -> None:
-        """Report when `e` (if given) is not a scalar of `dim`."""
+    def expect(self, e: ir.Expr | None, dim: U.Dim, what: str) -> bool:
+        """Report when `e` (if given) is not a scalar of `dim`; True when it is one."""
         if e is None:
-            return
+            return False
         t = self.expr(e)
         if t.kind == "?":
-            return
+            return False
         if t.kind != "q" or t.dim != dim:
             if t.kind == "q" and t.dim == U.NONE:
                 self.sink.error("U003", f"this number has no unit; {what} is {U.describe(dim)}", e.span,
                                 help=f"write e.g. {_example(e)} {U.unit_of(dim)}")
             else:
                 self.sink.error("U001", f"expected {U.describe(dim)} for {what}, got {t.describe()}", e.span)
+            return False
+        return True
+
+    # ------------------------------------------------------------------ values
+    def constant(self, e: ir.Expr) -> float | tuple[float, ...] | None:
+        """The value of `e` in SI when it is known before the run (numbers, parameters and
+        arithmetic on them), else None: the lowering's own folding."""
+        if self._folder is None:
+            self._folder = Folder(self.scope, Sink())  # its M008 are the Typer's already
+        return self._folder.fold(e)
+
+    def expect_sign(self, e: ir.Expr | None, dim: U.Dim, what: str, code: str, *, zero_ok: bool = False) -> None:
+        """`e`, a scalar of `dim`, must be positive (or, `zero_ok`, not negative) when its
+        value is known before the run: `code` if it is not, V011 if it is not finite."""
+        if e is None or not self.expect(e, dim, what):
+            return
+        v = self.constant(e)
+        if not isinstance(v, float):
+            return
+        if not math.isfinite(v):
+            self.sink.error("V011", f"{what} is not a finite number ({v})", e.span)
+        elif v < 0 or v == 0 and not zero_ok:
+            unit = U.unit_of(dim)
+            shown = f"{U.from_si(v, dim):g}" + (f" {unit}" if unit else "")
+            self.sink.error(code, f"{what} must be {'zero or more' if zero_ok else 'positive'}, not {shown}", e.span)
+
+    def finite(self, name: str, e: ir.Expr, span) -> None:
+        """V011 when parameter `name`'s value is known and not finite (1e200 N * 1e200, 1 N / 0)."""
+        v = self.constant(e)
+        items = v if isinstance(v, tuple) else (v,) if isinstance(v, float) else ()
+        bad = next((x for x in items if not math.isfinite(x)), None)
+        if bad is not None:
+            self.sink.error("V011", f"the value of parameter '{name}' is not a finite number ({bad})", span,
+                            help="a quantity is a finite number: look for a division by zero or a product too large")
 
 
 def _glued_unit(e: ir.BinOp) -> bool:
