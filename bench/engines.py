@@ -130,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--trials", type=int, default=12, help="seeds per cell and round")
     ap.add_argument("--rounds", type=int, default=6)
-    ap.add_argument("--out", default=str(ROOT / "bench" / "scale.json"))
+    ap.add_argument("--out", default=str(ROOT / "bench" / "engines.json"))
     ap.add_argument("--markdown", metavar="FILE.json", help="print the table of a saved run and stop")
     args = ap.parse_args(argv)
     if args.markdown:
