@@ -16,7 +16,9 @@ round). Ratios:
   and 2 workers (the bar: at most 1.1);
 * ``speedup_local`` / ``speedup_ray``: trials per second with 2 workers over 1 (the bar:
   at least 1.8);
-* ``same_outcomes``: every cell gave the same per-trial outcomes.
+* ``same_outcomes``: every cell gave the same per-trial outcomes;
+* ``engine_overhead_per_trial_s``: what a cell spends per trial beyond the trials' own
+  wall time (median over rounds).
 """
 from __future__ import annotations
 
@@ -72,6 +74,7 @@ def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any
     for eng in engines.values():  # workers started, plans built, caches warm
         _timed(eng, spec, warm)
     walls: dict[tuple[str, int], list[float]] = {cell: [] for cell in CELLS}
+    inside: dict[tuple[str, int], list[float]] = {cell: [] for cell in CELLS}  # the trials' own walls
     outcomes: dict[tuple[str, int], list[dict[str, Any]]] = {}
     loads = []
     try:
@@ -80,6 +83,7 @@ def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any
             for cell in order:
                 wall, got = _timed(engines[cell], spec, seeds)
                 walls[cell].append(wall)
+                inside[cell].append(sum(r.wall_s for r in got.values()))
                 outcomes[cell] = _outcomes(got)
             loads.append(_load()[0])
     finally:
@@ -103,6 +107,11 @@ def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any
         **{k: round(statistics.median(v), 3) for k, v in pairs.items()},
         "per_round": {k: [round(x, 3) for x in v] for k, v in pairs.items()},
         "walls_s": {f"{e}_{w}": [round(x, 3) for x in walls[(e, w)]] for e, w in CELLS},
+        # what a cell spent per trial beyond the trials themselves (messages, scheduling,
+        # and with 2 workers a worker idle at the end): (wall x workers - trials' walls) / trials
+        "engine_overhead_per_trial_s": {
+            f"{e}_{w}": round(statistics.median((x * w - y) / trials for x, y in zip(walls[(e, w)], inside[(e, w)])), 4)
+            for e, w in CELLS},
         "same_outcomes": len({json.dumps(o) for o in outcomes.values()}) == 1,
     }
 
@@ -119,7 +128,9 @@ def markdown(m: dict[str, Any]) -> str:
         lines.append(f"| `{key}` | {m[key]:.3f} | {', '.join(f'{x:.2f}' for x in m['per_round'][key])} | "
                      f"{op} {bar} ({'met' if ok else 'not met'}) |")
     per = ", ".join(f"{k} {v:.3f} s" for k, v in m["wall_per_trial_s"].items())
+    over = ", ".join(f"{k} {1000 * v:.0f} ms" for k, v in m.get("engine_overhead_per_trial_s", {}).items())
     lines += ["", f"{m['trials']} seeds a cell and round, {m['rounds']} rounds; best wall per trial: {per}; "
+              f"the engine's own cost per trial beyond the trial: {over or 'not measured'}; "
               f"same outcomes on every cell: {m['same_outcomes']}; a local Ray started in {m['ray_start_s']} s. "
               f"Load average (1 min) {m['load_before'][0]} before, {', '.join(map(str, m['load_per_round']))} "
               f"after each round ({m['cpus']} CPUs)."]
