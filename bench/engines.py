@@ -18,7 +18,10 @@ round). Ratios:
   at least 1.8);
 * ``same_outcomes``: every cell gave the same per-trial outcomes;
 * ``engine_overhead_per_trial_s``: what a cell spends per trial beyond the trials' own
-  wall time (median over rounds).
+  wall time (median over rounds);
+* ``contention`` / ``speedup_bound``: how much longer a trial runs while two run at once
+  than alone (the trials' own walls, 2 workers over 1), and so the most a second worker
+  can give on this machine at that time (2 / contention), whatever the engine does.
 """
 from __future__ import annotations
 
@@ -99,6 +102,9 @@ def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any
              "speedup_local": ratios(("local", 1), ("local", 2)),
              "speedup_ray": ratios(("ray", 1), ("ray", 2))}
     best = {cell: min(w) for cell, w in walls.items()}
+    # how much longer a trial runs while two run at once than alone: what the machine
+    # allows a second worker (2 / contention), whatever the engine does
+    contention = {e: statistics.median(a / b for a, b in zip(inside[(e, 2)], inside[(e, 1)])) for e in ("local", "ray")}
     return {
         "trials": trials, "rounds": rounds, "seeds": [seeds[0], seeds[-1]], "cpus": os.cpu_count(),
         "load_before": load_before, "load_per_round": loads, "load_after": _load(),
@@ -113,6 +119,8 @@ def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any
             f"{e}_{w}": round(statistics.median((x * w - y) / trials for x, y in zip(walls[(e, w)], inside[(e, w)])), 4)
             for e, w in CELLS},
         "same_outcomes": len({json.dumps(o) for o in outcomes.values()}) == 1,
+        "contention": {e: round(c, 3) for e, c in contention.items()},
+        "speedup_bound": {e: round(2 / c, 3) for e, c in contention.items()},
     }
 
 
@@ -129,6 +137,10 @@ def markdown(m: dict[str, Any]) -> str:
                      f"{op} {bar} ({'met' if ok else 'not met'}) |")
     per = ", ".join(f"{k} {v:.3f} s" for k, v in m["wall_per_trial_s"].items())
     over = ", ".join(f"{k} {1000 * v:.0f} ms" for k, v in m.get("engine_overhead_per_trial_s", {}).items())
+    if "speedup_bound" in m:
+        lines.append(f"| `speedup_bound` | local {m['speedup_bound']['local']:.3f}, ray {m['speedup_bound']['ray']:.3f} | "
+                     f"a trial ran {m['contention']['local']:.2f}x (local), {m['contention']['ray']:.2f}x (ray) as "
+                     "long while two ran at once | what the machine allowed |")
     lines += ["", f"{m['trials']} seeds a cell and round, {m['rounds']} rounds; best wall per trial: {per}; "
               f"the engine's own cost per trial beyond the trial: {over or 'not measured'}; "
               f"same outcomes on every cell: {m['same_outcomes']}; a local Ray started in {m['ray_start_s']} s. "
