@@ -30,7 +30,7 @@ _WHERE = {
     "feasibility": "matching", "feasibility_all": "matching", "hand_mapping": "matching",
     "HandMapping": "matching", "resolve_hand": "matching",
     "report": "reports", "Report": "reports",
-    "task_graph": "task_graph",
+    "task_graph": "state_graph",
     # shared pieces from the layers below, re-exported
     "Graph": "primdsl.graphs.model", "Node": "primdsl.graphs.model", "Edge": "primdsl.graphs.model",
     "to_dot": "primdsl.graphs.text", "to_mermaid": "primdsl.graphs.text", "to_svg": "primdsl.graphs.svg",
@@ -47,7 +47,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..graphs import Edge, Graph, Node, to_dot, to_mermaid, to_svg
     from .model import Feasibility, FingerRequirement, HandRequirements, Reason
     from .reports import Report, report
-    from .task_graph import task_graph
+    from .state_graph import task_graph
     from .table import Row, TableOne, Use, constraint_states, table_one
 
 

@@ -1,43 +1,28 @@
 """Hand requirements derived from a task (Nagata & Yamanobe, Sec. V), in general.
 
-Everything here reads Table I (the alternative `choose_alternative` picks in each state)
-and the properties of the primitive library (`needs_force`, `dof`, `motion`, `arm`,
-`one_way`); nothing knows a particular task. The rules:
+Table I (the alternative `choose_alternative` picks in each state) and the primitive
+library's properties (`arm`, `one_way`) decide which fingers may be fixed; the task's
+lowered program decides what each finger must do (`needs`). Nothing knows a task. Rules
+(docs/analysis.md, "Hand requirements", gives them in full):
 
-1. **Independent fingers**: the largest number, over action states, of isolation groups
-   that contain fingers. `independent_pairs` are the pairs of fingers that sit in different
-   groups of some state.
-2. **Force sensing**: a finger needs a force sensor when a primitive it takes part in
-   needs force information (`needs_force`).
-3. **Fixed fingers**: a set F of fingers may be fixed to the palm when, for every finger f
-   in F, every primitive action f takes part in can be realised by the arm (`arm`) or is a
-   one-way primitive (`one_way`) with another finger of its actors not in F (f is the fixed
-   side, that finger moves; when the task names the fixed side, `set Grasp { fixed = palm }`,
-   only that actor can be it), and in no state do two groups rely on the arm (a group relies
-   on the arm when a finger of F realises one of its actions by the arm: the arm moves the
-   whole hand, so it serves one group at a time). The arm realises an action only in a
-   state where the environment constrains the target (State A or B, Sec. III.A): when only
-   the fingers hold it (State C), moving the arm moves the target with the hand, so no
-   finger can act on it by arm motion. A one-way action is realised as one-way
-   when it can be, by the arm otherwise. Of the valid sets the analysis takes the largest,
-   then the one that leaves the fewest DOF to the moving fingers, then the earliest fingers
-   in declaration order (`fixed_sets` lists all valid sets in that order; the search is
-   exhaustive over the fingers that may be fixed alone, up to `SEARCH_BUDGET` subsets, then
-   greedy).
-4. **DOF and plane** of a moving finger: the most its primitives need (`dof`, and `motion`
-   none < line < plane < space; "plane" is the task plane), where the actions it does at
-   once, in one state, add up (Grasp12 and Lift3 together: a line and a line, 2 DOF in a
-   plane; Michelman's press-and-turn, Grasp + Press + Roll: 3 DOF in space; the sum is
-   capped at 3 DOF, or the largest single need when that is more). A one-way primitive done against
-   a fixed finger needs one DOF and one motion level more from each moving finger (it must
-   approach and close: Grasp, 1 DOF along a line, becomes 2 DOF in the plane). A finger that
-   cannot be fixed needs at least 1 DOF.
-5. Every requirement carries its `Reason`s: the state and primitive action behind it.
+1. **Independent fingers**: the most isolation groups with fingers in one action state;
+   `independent_pairs` are the pairs of fingers in different groups of some state.
+2. **Force sensing**: where the program gives a finger's axis `f` or `i` mode or a
+   condition reads its force.
+3. **Fixed fingers**: a set F may be fixed to the palm when every primitive action of each
+   finger of F is arm motion where the environment holds the target (State A or B) or
+   one-way with a moving partner (the task may name the fixed side), and no state has two
+   groups relying on the arm. The largest valid set wins, then the fewest DOF left, then
+   declaration order (`fixed_sets`; exhaustive up to `SEARCH_BUDGET` subsets, then greedy).
+4. **DOF and plane**: the task axes the program drives a moving finger along (a fixed
+   finger's motions ride on the arm, and a moving finger must follow the arm's motion in
+   the states where it carries one); without a program (states from the command line),
+   the primitives' declared `dof` and `motion`, actions done at once adding up.
+5. **Reasons**: every requirement names the states, axes and actions behind it.
 
-What holds: for a fixed set F, the requirements of a task never shrink when a state is
-added (more uses only raise maxima and add sensors and pairs); a set valid for a task is
-valid for the task without one of its states; hence independent fingers, sensor fingers,
-pairs and (moving fingers, total DOF) of the chosen set never decrease when a state is added.
+What holds: for a fixed set F, adding a state never shrinks the requirements; a set valid
+for a task is valid without one of its states; so the chosen set's requirements grow with
+the task (tests/analysis/test_analysis_properties.py).
 """
 from __future__ import annotations
 
@@ -170,22 +155,49 @@ def _total_dof(table: TableOne, fixed: frozenset[str]) -> int:
 # ------------------------------------------------------------------ the derivation
 
 
-def requirements(doc) -> HandRequirements:
-    """The hand requirements of a checked document (rules 1-5), with the preferred fixed set."""
+def program_of(doc, program=None):
+    """The lowered program the requirements come from: `program`, else the one the loader
+    kept with the document (`Document.program`), else None (states checked without one)."""
+    return program if program is not None else getattr(doc, "program", None)
+
+
+def requirements(doc, program=None) -> HandRequirements:
+    """The hand requirements of a checked document (rules 1-5), with the preferred fixed set.
+
+    `program` is the document's lowered program (default: the one loaded with it); DOF,
+    plane, force sensing and force come from it (`needs`)."""
     table = table_one(doc)
     best = fixed_sets(table)[0]
-    return derive(table, best, best)
+    return derive(table, best, best, program=program_of(doc, program))
 
 
-def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | None = None) -> HandRequirements:
+def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | None = None,
+           program=None) -> HandRequirements:
     """The requirements of `table` with the fingers of `fixed` fixed to the palm.
 
     `fixed` must be valid (`violation(table, fixed) is None`); `fixed_sets` gives them, and
-    `preferred` (default: the first of them) is the set the analysis itself takes.
+    `preferred` (default: the first of them) is the set the analysis itself takes. With
+    the task's lowered `program`, each finger's axes, DOF, plane, force sensing and force
+    are what the program asks (`needs.program_needs`); without one (states checked on the
+    command line), they follow the primitives' declared properties (rules 2 and 4).
     """
     if preferred is None:
         preferred = fixed_sets(table)[0]
-    fingers = {f: _finger(table, f, fixed, preferred) for f in table.fingers}
+    arm_reasons: list[Reason] = []
+    if program is not None:
+        from .needs import hand_moves, program_needs
+
+        needs = program_needs(program, fixed)
+        moves: dict[tuple[str, str], list[str]] = {}
+        for state, axis, source in hand_moves(program):
+            moves.setdefault((state, source), []).append(axis)
+        for (state, source), axes in moves.items():
+            arm_reasons.append(Reason(state=state, primitive=source, requirement="arm",
+                                      text=f"moves the hand along {_and(axes)}"))
+        fingers = {f: _from_program(table, f, fixed, preferred, needs[f]) if f in needs
+                   else _finger(table, f, fixed, preferred) for f in table.fingers}
+    else:
+        fingers = {f: _finger(table, f, fixed, preferred) for f in table.fingers}
     counts = [len(r.groups) for r in table.rows]
     independent = max(counts, default=0)
     reasons: list[Reason] = []
@@ -207,7 +219,7 @@ def derive(table: TableOne, fixed: frozenset[str], preferred: frozenset[str] | N
                                   " (another valid set; the largest is "
                                   f"{_and(sorted(preferred, key=table.fingers.index)) or 'none'})")))
     return HandRequirements(independent_fingers=independent, fingers=fingers,
-                            independent_pairs=_pairs(table), reasons=reasons)
+                            independent_pairs=_pairs(table), reasons=reasons + arm_reasons, arm=bool(arm_reasons))
 
 
 def _pairs(table: TableOne) -> list[tuple[str, str]]:
@@ -270,6 +282,73 @@ def _finger(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset
     return FingerRequirement(fixed=f in fixed, dof=dof, plane=plane,  # type: ignore[arg-type]
                              force_sensor=any(u.prim.needs_force for u in uses), reasons=reasons,
                              motion=LEVELS[level])  # type: ignore[arg-type]
+
+
+def _from_program(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset[str], need) -> FingerRequirement:
+    """A finger's requirement from what the program asks of it (see `needs`)."""
+    from .needs import axes_words
+
+    uses = [u for u in table.uses if f in u.fingers]
+    reasons: list[Reason] = []
+    axes = need.driven
+    if f in fixed:
+        if not uses:
+            reasons.append(Reason(state=None, primitive=None, requirement="fixed",
+                                  text=f"{f} takes part in no primitive action"))
+        for u in uses:
+            how = _covered(u, f, fixed)
+            moving = [g for g in u.fingers if g != f and g not in fixed]
+            pinned = " (the task names it so)" if u.fixed_side == f else ""
+            text = (f"{u.prim.name} can be done one-way: {f} is the fixed side{pinned} and {_and(moving)} "
+                    f"move{'s' if len(moving) == 1 else ''}" if how == "one_way"
+                    else f"{u.prim.name} can be realised by arm motion without finger motion")
+            reasons.append(Reason(state=u.state, primitive=str(u.action), requirement="fixed", text=text))
+        for a in axes:
+            for u in need.axes[a]:
+                reasons.append(_use_reason(f, u, "fixed", by_arm=True))
+        axes = ()
+    else:
+        why = violation(table, frozenset({f}))
+        if why is None and f not in preferred:
+            why = violation(table, fixed | {f})
+        reasons.append(why or Reason(state=None, primitive=None, requirement="moving",
+                                     text=f"{f} may be fixed, but this set of fixed fingers keeps it moving"))
+        for a in axes:
+            for u in need.axes[a]:
+                reasons.append(_use_reason(f, u, "dof"))
+        if axes:
+            reasons.append(Reason(state=None, primitive=None, requirement="dof",
+                                  text=f"{f} needs {len(axes)} DOF {axes_words(axes)}, the axes the program drives it along"))
+        else:
+            reasons.append(Reason(state=None, primitive=None, requirement="dof",
+                                  text=f"{f} cannot be fixed, so it moves: at least 1 DOF "
+                                       "(the program drives no axis of it)"))
+    for state, source, text in dict.fromkeys(need.sensing):
+        reasons.append(Reason(state=state, primitive=source or None, requirement="force_sensor", text=text))
+    if need.max_force is not None:
+        reasons.append(Reason(state=need.max_force_at, primitive=None, requirement="force",
+                              text=f"{f} is commanded up to {need.max_force:g} N"))
+    moving = f not in fixed
+    motion = LEVELS[min(max(len(axes), 1 if moving else 0), 3)]
+    plane = "".join(axes) if len(axes) == 2 else None
+    return FingerRequirement(fixed=not moving, dof=max(len(axes), 1 if moving else 0), plane=plane,  # type: ignore[arg-type]
+                             force_sensor=bool(need.sensing), reasons=reasons, motion=motion,  # type: ignore[arg-type]
+                             axes=axes, max_force=need.max_force, driven=need.driven,
+                             carried=need.outside_acquisition if not moving else None)
+
+
+_VERBS = {"moves": "moves {f} along {a}", "force": "force-controls {f} along {a}",
+          "impedance": "controls {f} along {a} by impedance with a reference force"}
+
+
+def _use_reason(f: str, u, requirement: str, by_arm: bool = False) -> Reason:
+    """The reason one driven axis gives: the state, what drives it (as written) and how."""
+    if u.how == "carried":
+        return Reason(state=u.state, primitive=None, requirement=requirement,  # type: ignore[arg-type]
+                      text=f"{f} keeps its place along {u.axis} while the arm carries "
+                           f"{u.source.removeprefix('the arm carrying ')}")
+    text = _VERBS[u.how].format(f=f, a=u.axis) + (": the arm does it" if by_arm else "")
+    return Reason(state=u.state, primitive=u.source, requirement=requirement, text=text)  # type: ignore[arg-type]
 
 
 def _motion_words(level: int, plane: str | None) -> str:

@@ -31,6 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("primdsl.cli.run", "run the compiled task on a hand profile in a MuJoCo scene (trials, verdicts)"),
     "sweep": ("primdsl.cli.sweep", "success over a grid of parameter values (each point over the same seeds)"),
     "tune": ("primdsl.cli.tune", "search parameter values for the most robust success (Optuna, extra [tune])"),
+    "scene": ("primdsl.cli.scene", "the scenes of `primdsl run`: list them, write a new scene file, check one"),
     "lsp": ("primdsl.cli.lsp", "serve the Language Server Protocol over stdio, for editors (needs primdsl[lsp])"),
 }
 

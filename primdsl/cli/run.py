@@ -33,6 +33,14 @@ def configure(r: argparse.ArgumentParser) -> None:
     r.add_argument("--out", metavar="DIR", help="append each finished trial to DIR/trials.jsonl; at the end the "
                    "summary and plots")
     r.add_argument("--resume", action="store_true", help="continue the run in --out DIR: only the seeds it lacks")
+    r.add_argument("--stills", nargs="?", const="", metavar="DIR",
+                   help="a PNG of the first trial at every action state and at the verdict, in DIR "
+                   "(default: OUT/stills with --out, else stills)")
+    r.add_argument("--video", metavar="FILE.mp4", help="an H.264 video of the first trial (needs primdsl[video])")
+    r.add_argument("--fps", type=float, default=30.0, metavar="N", help="video frames per second of sim time (default 30)")
+    r.add_argument("--size", default="640x480", metavar="WxH", help="picture size in pixels (default 640x480)")
+    r.add_argument("--camera", default="default", metavar="NAME",
+                   help="the camera of stills and video: 'default' (every scene) or one the scene declares")
 
 
 def add_task_options(r: argparse.ArgumentParser) -> None:
@@ -41,7 +49,12 @@ def add_task_options(r: argparse.ArgumentParser) -> None:
 
     r.add_argument("--hand", required=True, metavar="PROFILE", help="a hand profile (.toml), an MJCF model (.xml) "
                    "or the name of a shipped profile (utah_mit)")
-    r.add_argument("--scene", metavar="NAME", help="the scene (default: the one the task file names)")
+    r.add_argument("--rig", action="store_true",
+                   help="simulate an MJCF hand (.xml) on the idealised rig instead of its own articulated bodies")
+    r.add_argument("--tip-sensors", action="store_true",
+                   help="give every fingertip without force sensing a 3-axis contact force sensor in simulation")
+    r.add_argument("--scene", metavar="NAME|FILE", help="the scene: a registered name or a scene file (.toml) "
+                   "(default: the one the task file names; `primdsl scene list`)")
     add_set(r)
     r.add_argument("--faults", metavar="PROFILE",
                    help="inject a fault profile (default: none; 'default' is the documented one)")
@@ -126,10 +139,18 @@ def run(args: argparse.Namespace) -> int:
     faults, status = get_faults(args, "run")
     if status is not None:
         return status
+    capture, status = _capture(args)
+    if status != EXIT_OK:
+        return status
+    if capture is not None:
+        if args.engine != "local":
+            print("primdsl run: --stills and --video need --engine local", file=sys.stderr)
+            return EXIT_USAGE
+        args.jobs = 1  # the first trial is recorded in this process
     jobs, status = engine_check(args, "run")
     if status is not None:
         return status
-    p = plan(args.file, args.hand, args.scene, overrides=args.set)
+    p = plan(args.file, args.hand, args.scene, overrides=args.set, rig=args.rig, tip_sensors=args.tip_sensors)
     if p.problem is not None:
         return _report_problem(p, args.format)
     if p.diagnostics:
@@ -143,6 +164,14 @@ def run(args: argparse.Namespace) -> int:
             bar.say(trial_line(i, n, r))
         bar.advance(r.success)
 
+    if capture is not None:
+        from primdsl.sim.render import RenderError, check_gl
+
+        try:
+            check_gl()
+        except RenderError as exc:
+            print(f"primdsl run: {exc}", file=sys.stderr)
+            return EXIT_USAGE
     trace = open(args.trace, "w", encoding="utf-8") if args.trace else None
     interrupted = False
     try:
@@ -151,7 +180,7 @@ def run(args: argparse.Namespace) -> int:
                                  record="first" if (args.plot or args.out) else "none",
                                  wall_limit=args.wall_limit or WALL_LIMIT, view=args.view, trace=trace,
                                  jobs=jobs, faults=faults, engine=args.engine, address=args.address,
-                                 out=args.out, resume=args.resume)
+                                 out=args.out, resume=args.resume, capture=capture)
     except Interrupted as exc:
         summary, interrupted = exc.summary, True
     except OutError as exc:
@@ -163,6 +192,11 @@ def run(args: argparse.Namespace) -> int:
     except EngineError as exc:
         print(f"primdsl run: {exc}", file=sys.stderr)
         return EXIT_FAIL
+    except Exception as exc:
+        if type(exc).__name__ != "RenderError":
+            raise
+        print(f"primdsl run: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     finally:
         if trace is not None:
             trace.close()
@@ -181,6 +215,12 @@ def run(args: argparse.Namespace) -> int:
             print(f"trace: {args.trace}")
         if args.out:
             print(f"results: {args.out}/trials.jsonl, summary.json, summary.txt, plots")
+        if summary.frames.get("stills") is not None:
+            st = summary.frames["stills"]
+            print(f"stills: {len(st)} PNGs in {capture.stills_dir}" if st else "stills: none")
+        if summary.frames.get("video"):
+            v = summary.frames["video"]
+            print(f"video: {v['path']} ({v['frames']} frames at {v['fps']:g} fps)")
     else:
         print(json.dumps(summary.to_dict(), indent=2))
     if interrupted:
@@ -188,6 +228,40 @@ def run(args: argparse.Namespace) -> int:
         print(f"interrupted: {summary.trials} of {n} trials finished{again}", file=sys.stderr)
         return EXIT_INTERRUPTED
     return EXIT_OK if summary.successes == summary.trials else EXIT_FAIL
+
+
+def _capture(args: argparse.Namespace) -> tuple[Any, int]:
+    """The `Capture` of --stills/--video (or None), and an exit status: a bad --size, a
+    missing [video] extra, no offscreen OpenGL are usage errors (before any trial)."""
+    if args.stills is None and not args.video:
+        return None, EXIT_OK
+    from pathlib import Path
+
+    from primdsl.sim.render import Capture, RenderError, prepare_gl, video_available
+
+    try:
+        w, h = (int(v) for v in args.size.lower().split("x"))
+        if w < 16 or h < 16 or w > 4096 or h > 4096:
+            raise ValueError
+    except ValueError:
+        print(f"primdsl run: --size must be WxH in pixels (16 to 4096), e.g. 640x480; got {args.size!r}", file=sys.stderr)
+        return None, EXIT_USAGE
+    if args.fps <= 0:
+        print("primdsl run: --fps must be above 0", file=sys.stderr)
+        return None, EXIT_USAGE
+    if args.video and not video_available():
+        from .common import missing_extra
+
+        return None, missing_extra("--video", "video", "imageio and imageio-ffmpeg")
+    try:
+        prepare_gl()
+    except RenderError as exc:
+        print(f"primdsl run: {exc}", file=sys.stderr)
+        return None, EXIT_USAGE
+    stills = None
+    if args.stills is not None:
+        stills = Path(args.stills) if args.stills else (Path(args.out) / "stills" if args.out else Path("stills"))
+    return Capture(stills, args.video, fps=args.fps, size=(w, h), camera=args.camera), EXIT_OK
 
 
 def _report_problem(p: Any, fmt: str) -> int:

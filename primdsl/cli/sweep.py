@@ -52,7 +52,7 @@ def prepare(args: argparse.Namespace, command: str, *, grid: bool) -> tuple[Any,
     faults, status = get_faults(args, command)
     if status is not None:
         return None, status
-    base = plan(args.file, args.hand, args.scene, overrides=args.set)
+    base = plan(args.file, args.hand, args.scene, overrides=args.set, rig=args.rig, tip_sensors=args.tip_sensors)
     if base.problem is not None:
         return None, _report_problem(base, getattr(args, "format", "text"))
     try:
@@ -82,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
     ranges, base, faults, jobs = got
     points = grid(ranges)
     try:
-        plans = plan_points(args.file, args.hand, ranges, points, args.scene, args.set)
+        plans = plan_points(args.file, args.hand, ranges, points, args.scene, args.set, rig=args.rig,
+                            tip_sensors=args.tip_sensors)
     except SweepInputError as exc:
         print(f"primdsl sweep: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -76,7 +76,8 @@ def _study(args: argparse.Namespace, optuna: Any, ranges: list, faults: Any, job
                 trial = study.ask(dists)
                 values = {r.name: float(f"{trial.params[r.name]:.4g}") for r in ranges}
                 try:
-                    plans = plan_points(args.file, args.hand, ranges, [values], args.scene, args.set)
+                    plans = plan_points(args.file, args.hand, ranges, [values], args.scene, args.set,
+                                        rig=args.rig, tip_sensors=args.tip_sensors)
                 except SweepInputError as exc:  # e.g. a value the hand cannot exert
                     study.tell(trial, state=optuna.trial.TrialState.FAIL)
                     rows.append({"number": trial.number, "values": values, "trials": 0, "successes": 0,

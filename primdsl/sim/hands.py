@@ -1,29 +1,24 @@
 """From a hand profile and a task to the hand the simulation builds (`SimHand`).
 
-Three steps, each one function:
+* `hand_mapping(doc, profile)`: `primdsl.analysis.hand_mapping`'s answer (hand frame = task
+  frame): task finger -> hand finger, or what is missing, and the requirements it meets.
+* `hand_spec(profile, mapping, task_fingers, requirements)`: per task finger what the
+  hand gives it (`MappedFinger`); the profile's other fingers are listed as unused.
+* the scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`) returns the `SimHand`.
 
-* `hand_mapping(doc, profile)`: which hand finger realises which task finger, or why the
-  hand cannot do the task: `primdsl.analysis.hand_mapping`'s answer (the hand frame is
-  taken as the task frame), in the form the simulation needs.
-* `hand_spec(profile, mapping)`: per task finger what the profile gives it (`MappedFinger`:
-  axes, force sensing, force limit, friction); the profile's other fingers are listed
-  as unused.
-* the scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`): the scene decides the tip
-  geometry and where each tip waits; it returns the `SimHand`.
+What holds for a `HandSpec` built here (it builds what the mapping promised):
 
-What holds for a `HandSpec` built here:
+* a finger mapped to a 0-DOF hand finger has no axes: rigid on the palm, moved by the arm;
+* a moving finger gets the task axes its profile motion spans, at most its DOF of them, the
+  axes the program drives it along first (``3d`` -> x, y, z; ``xz`` -> x, z; a 1-DOF
+  finger in the y-z plane driven along z -> z; ``line`` -> its axis);
+* a task finger the analysis fixes, on a hand finger that cannot follow every axis the
+  program drives it along, has no axes (`primdsl.analysis.matching.rigid`): rigid on the
+  palm, it rides on the arm (a hand without an arm is infeasible first where it would have
+  to), and its grasps close one-sided (`primdsl.api.compile` lowers them so);
+* ``force_sensing`` is the profile's; ``arm_axes`` is x, y, z with an ``[arm]``, else none.
 
-* a task finger mapped to a hand finger with 0 DOF (``motion = "fixed"``) has no axes: it
-  is rigid on the palm and moves only with the arm;
-* a moving finger gets the task-frame axes its profile motion spans, at most its DOF of
-  them: ``3d`` -> x, y, z; a plane such as ``xz`` -> x, z; ``line`` -> its axis (the hand
-  frame is taken as the task frame, as the arm would align it);
-* ``force_sensing`` is the profile's (``ft6``, ``tactile``, ``joint_torque`` sense force;
-  see `primdsl.hands.profile.FORCE_SENSING`); a finger without it reads zero force;
-* ``arm_axes`` is x, y, z when the profile has an ``[arm]``, else empty (the palm is fixed).
-
-This module imports neither mujoco nor numpy: the feasibility report of ``primdsl run``
-for a hand that cannot do the task goes through here without them.
+This module imports neither mujoco nor numpy.
 """
 from __future__ import annotations
 
@@ -37,9 +32,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from primdsl.loader import Document
 
 Axis = Literal["x", "y", "z"]
-_PLANE_AXES: dict[str, tuple[Axis, ...]] = {
-    "3d": ("x", "y", "z"), "xy": ("x", "y"), "xz": ("x", "z"), "yz": ("y", "z"),
-}
 
 
 @dataclass(frozen=True)
@@ -55,6 +47,7 @@ class Mapping:
     mapping: dict[str, str] | None
     unmet: list[str] = field(default_factory=list)
     suggestions: list[str] = field(default_factory=list)
+    requirements: object = None  # the HandRequirements the mapping meets (None: not feasible)
 
     @property
     def feasible(self) -> bool:
@@ -107,25 +100,40 @@ def hand_mapping(doc: "Document", profile: HandProfile) -> Mapping:
     unmet = list(res.unmet) + [d.message for d in diags if d.is_error]
     mapping = dict(res.mapping) if res.mapping and not diags else None
     suggestions = list(res.feasibility.suggestions) if res.feasibility is not None else []
-    return Mapping(res.hand or profile.name, res.profile or profile, mapping, unmet, suggestions)
+    return Mapping(res.hand or profile.name, res.profile or profile, mapping, unmet, suggestions,
+                   getattr(res, "requirements", None) if mapping else None)
 
 
-def finger_axes(finger: Finger) -> tuple[Axis, ...]:
-    """The task-frame axes a profile finger moves along (hand frame = task frame)."""
+def finger_axes(finger: Finger, driven: tuple[str, ...] = ()) -> tuple[Axis, ...]:
+    """The task-frame axes a profile finger moves along (hand frame = task frame): those its
+    motion spans, at most its DOF of them, the `driven` ones first."""
+    from primdsl.analysis.matching import finger_axes as spanning
+
     if not finger.moves or finger.motion == "fixed":
         return ()
-    if finger.motion == "line":
-        return (finger.axis,) if finger.axis else ()
-    return _PLANE_AXES[finger.motion][: finger.dof]
+    spanned = spanning(finger)
+    first = [a for a in spanned if a in driven] + [a for a in spanned if a not in driven]
+    chosen = set(first[: finger.dof])
+    return tuple(a for a in spanned if a in chosen)
 
 
-def _mapped(task: str, finger: Finger) -> MappedFinger:
-    return MappedFinger(task, finger.name, finger_axes(finger), finger.force_sensing, finger.max_force,
+def _mapped(task: str, finger: Finger, need=None) -> MappedFinger:
+    from primdsl.analysis.matching import rigid
+
+    driven = tuple(need.driven or ()) if need is not None else ()
+    axes = finger_axes(finger, driven)
+    if rigid(need, finger):
+        axes = ()  # it cannot follow the program itself: rigid on the palm, it rides on the arm
+    return MappedFinger(task, finger.name, axes, finger.force_sensing, finger.max_force,
                         finger.radius / 1000.0 if finger.radius else None)
 
 
-def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple[str, ...] | list[str]) -> HandSpec:
-    """The `HandSpec` of `profile` under `mapping`, task fingers in `task_fingers` order.
+def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple[str, ...] | list[str],
+              requirements=None) -> HandSpec:
+    """The `HandSpec` of `profile` under `mapping`, task fingers in `task_fingers` order;
+    `requirements` (the `HandRequirements` the mapping meets, `Mapping.requirements`)
+    decide the axes of fingers that ride on the arm and of fingers with fewer DOF than
+    their plane (see the module docstring).
 
     Raises ValueError when a task finger is not mapped or two share a hand finger."""
     missing = [f for f in task_fingers if f not in mapping]
@@ -134,7 +142,22 @@ def hand_spec(profile: HandProfile, mapping: dict[str, str], task_fingers: tuple
     used = [mapping[f] for f in task_fingers]
     if len(set(used)) != len(used):
         raise ValueError(f"two task fingers share a hand finger of {profile.name}: {mapping}")
-    fingers = tuple(_mapped(f, profile.finger(mapping[f])) for f in task_fingers)
+    needs = getattr(requirements, "fingers", {}) or {}
+    by_name = {hf.name: hf for hf in profile.fingers}
+    fingers = tuple(_mapped(f, _hand_finger(profile, by_name, mapping[f]), needs.get(f))
+                    for f in task_fingers)
     unused = tuple(_mapped(hf.name, hf) for hf in profile.fingers if hf.name not in used)
     arm: tuple[Axis, ...] = ("x", "y", "z") if profile.arm is not None else ()
     return HandSpec(profile.name, fingers, unused, arm, profile.friction)
+
+
+def _hand_finger(profile: HandProfile, by_name: dict[str, Finger], name: str) -> Finger:
+    """The profile's finger `name`, or the palm (a fixed surface) the analysis may map onto."""
+    if name in by_name:
+        return by_name[name]
+    from primdsl.analysis.matching import PALM
+
+    if name == PALM.name:
+        return PALM
+    return profile.finger(name)  # raises KeyError
+

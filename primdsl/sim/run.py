@@ -16,10 +16,10 @@ import traceback
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any, Callable
 
 from primdsl.sim.hands import HandSpec, Mapping, hand_mapping, hand_spec, load_hand
-from primdsl.sim.scenes import Mark, SceneEntry, find, kit
+from primdsl.sim.scenes import Mark, SceneEntry, find
 
 if TYPE_CHECKING:  # pragma: no cover
     from primdsl.loader import Document
@@ -60,6 +60,10 @@ class Plan:
     problem: str | None = None  # 'task', 'hand', 'infeasible', 'scene', 'program'
     message: str = ""
     overrides: tuple[str, ...] = ()  # the --set NAME=VALUE the task was loaded with
+    #: how the hand is simulated: articulated (an MJCF model's own bodies) or the rig;
+    #: `plan`'s keyword options (workers rebuild the plan with them)
+    options: dict[str, Any] = field(default_factory=dict)
+    simulated: dict[str, Any] = field(default_factory=dict)  # the JSON's "simulated_hand"
 
     @property
     def task(self) -> str:
@@ -71,14 +75,19 @@ class Plan:
 
 
 def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = None, *,
-         overrides: "tuple[str, ...] | list[str]" = ()) -> Plan:
+         overrides: "tuple[str, ...] | list[str]" = (), rig: bool = False, tip_sensors: bool = False) -> Plan:
     """Check, map, compile and find the scene; never imports mujoco (for a .toml hand).
+
     `overrides`: ``NAME=VALUE`` parameter values (``--set``) for a task given by path
-    (a `Document` was loaded with its own)."""
+    (a `Document` was loaded with its own). An MJCF hand (``.xml``) is simulated as the
+    model's own articulated bodies (`primdsl.sim.articulated`) unless `rig`;
+    `tip_sensors` adds a fingertip force sensor to every finger that has none (the
+    profile the analysis sees says so)."""
     from primdsl import api
+    from primdsl.sim.articulated.profile import is_model, sensor_finger_names, simulated_profile
 
     doc = api.load(task, overrides=overrides) if isinstance(task, (str, Path)) else task
-    p = Plan(str(doc.path), doc, str(hand))
+    p = Plan(str(doc.path), doc, str(hand), options={"rig": rig, "tip_sensors": tip_sensors})
     p.overrides = tuple(s.text for s in doc.sources.values() if s.path.startswith("<--set "))
     if not doc.ok:
         p.problem, p.message, p.diagnostics = "task", f"{doc.path} has errors", list(doc.errors)
@@ -88,6 +97,15 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     except Exception as exc:  # ProfileError, and OSError from MJCF import
         p.problem, p.message = "hand", str(exc)
         return p
+    articulated = is_model(hand) and not rig
+    sensed = sensor_finger_names(profile) if tip_sensors else []
+    if articulated or tip_sensors:
+        profile = simulated_profile(profile, tip_sensors=tip_sensors, arm=articulated)
+    p.options["articulated"] = articulated
+    p.simulated = {"kind": "articulated" if articulated else "rig",
+                   "model": str(hand) if articulated else None,
+                   "joints": sum(len(f.joints) for f in profile.fingers) if articulated else None,
+                   "added_sensors": [f"tip force sensor on {f}" for f in sensed]}
     p.mapping = hand_mapping(doc, profile)
     if not p.mapping.feasible:
         p.problem = "infeasible"
@@ -97,20 +115,50 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     if not name:
         p.problem, p.message = "scene", f"{doc.path} names no scene; give --scene"
         return p
-    p.scene = find(name)
-    if p.scene is None:
-        from primdsl.sim.scenes import names
-
-        p.problem, p.message = "scene", f"unknown scene {name!r}; known: {', '.join(names())}"
+    if not _find_scene(p, doc, name, from_task=not scene):
         return p
-    program, diags = api.lower_document(doc, hand=str(hand))  # checked against the hand too
+    program, diags = api.lower_document(doc, hand=profile)  # checked against the hand too
     p.diagnostics = list(diags)
     if program is None:
         p.problem, p.message = "program", f"{doc.path} does not compile"
         return p
     p.program = program
-    p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers))
+    p.spec = hand_spec(profile, p.mapping.mapping or {}, list(program.fingers), p.mapping.requirements)
+    if sensed:  # the added sensors as the mapping uses them
+        used = set((p.mapping.mapping or {}).values())
+        p.simulated["added_sensors"] = [x for x in p.simulated["added_sensors"] if x.rsplit(" ", 1)[-1] in used]
     return p
+
+
+def _find_scene(p: Plan, doc: "Document", name: str, from_task: bool) -> bool:
+    """Set `p.scene` from a scene name or file (a task's is relative to the task file), or
+    the plan's problem: an unknown scene, a scene file with errors, a task that does not
+    fit the scene's faces and fingers (`primdsl.sim.scenes.spec.fit_problems`)."""
+    from primdsl.diagnostics import error
+    from primdsl.sim.scenes import SceneFileError, is_file, names
+    from primdsl.sim.scenes.spec import fit_problems
+
+    base = Path(doc.path).parent if from_task else None
+    try:
+        p.scene = find(name, base)
+    except SceneFileError as exc:
+        p.problem, p.message, p.diagnostics = "scene", f"the scene file {name} has errors", list(exc.diagnostics)
+        if exc.source is not None:
+            doc.sources[exc.path] = exc.source
+        return False
+    if p.scene is None:
+        where = f" (relative to {base})" if base is not None and not Path(name).is_absolute() else ""
+        p.problem = "scene"
+        p.message = (f"scene file {name!r} not found{where}" if is_file(name)
+                     else f"unknown scene {name!r}; known: {', '.join(names())}")
+        return False
+    problems = fit_problems(doc.task, p.scene.offer, p.scene.name)
+    if problems:
+        p.problem = "scene"
+        p.message = f"{p.task} does not fit scene {p.scene.name!r}: no trial was run"
+        p.diagnostics = [error("C010", msg, span) for span, msg in problems]
+        return False
+    return True
 
 
 # ---------------------------------------------------------------------- a trial
@@ -138,6 +186,7 @@ class TrialResult:
     lift_tests: list[dict[str, Any]] = field(default_factory=list)
     series: dict[str, Any] | None = None  # per tick readings, when recorded
     faults: dict[str, Any] | None = None  # what `--faults` injected (FaultDraw.record())
+    unseen: list[dict[str, Any]] | None = None  # articulated: contacts no sensor saw, by body
 
     def to_dict(self) -> dict[str, Any]:
         """Stable keys first: seed, success, failure, sim_s, wall_s."""
@@ -151,6 +200,7 @@ class TrialResult:
             **({"lift_tests": [{**e, "t": _num(e["t"]), "values": {k: _num(v) for k, v in e["values"].items()}}
                                for e in self.lift_tests]} if self.lift_tests else {}),
             **({"faults": self.faults} if self.faults is not None else {}),
+            **({"unseen_contacts": self.unseen} if self.unseen is not None else {}),
         }
 
 
@@ -219,9 +269,17 @@ class _Recorder:
                 s["position"][f].append(self.be.position(f))
 
 
+def _both(first: Callable[[Any], None], second: Callable[[Any], None]) -> Callable[[Any], None]:
+    def hook(it: Any) -> None:
+        first(it)
+        second(it)
+    return hook
+
+
 def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: float = MAX_TIME,
               view: bool = False, trace: IO[str] | None = None, record: bool = False,
-              control_period: float = 0.001, faults: "FaultProfile | None" = None) -> TrialResult:
+              control_period: float = 0.001, faults: "FaultProfile | None" = None,
+              capture: Any = None) -> TrialResult:
     """Run trial `seed` of a runnable plan; see the module docstring. Never raises for
     what happens inside the trial. `faults`: a profile of `primdsl.sim.faults`, drawn
     for this seed and applied to the scene, the hand and the backend the program runs on."""
@@ -234,7 +292,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
         from primdsl.runtime.interpreter import run_program
         from primdsl.sim.backend import MujocoBackend
 
-        k = kit(p.scene.name)
+        k = p.scene.kit()
         scene = k.make_scene(seed)
         hand = k.make_hand(p.spec)
         if faults is not None and faults.active:
@@ -247,14 +305,28 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
         if trace is not None:
             def hook(rec: dict, _out: IO[str] = trace, _seed: int = seed) -> None:
                 _out.write(json.dumps({"seed": _seed, **rec}) + "\n")
-        be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
-                           trace=hook, time_physics=True)
+        if p.options.get("articulated"):
+            from primdsl.sim.articulated.backend import ArticulatedBackend
+
+            joints = {f.name: f.joints for f in p.mapping.profile.fingers} if p.mapping else {}
+            be = ArticulatedBackend(scene, hand, p.hand_path, joints, seed, control_period=control_period,
+                                    view=view, realtime=view, trace=hook, time_physics=True,
+                                    tip_sensors=bool(p.options.get("tip_sensors")), plane=p.program.plane)
+        else:
+            be = MujocoBackend(scene, hand, seed, control_period=control_period, view=view, realtime=view,
+                               trace=hook, time_physics=True)
+        unseen = getattr(be, "unseen_contacts", None)
+        cause = getattr(be, "failure_cause", None)
         if fd is not None:
             from primdsl.sim.faults import wrap
 
             be = wrap(be, fd)  # the program senses (and slips) through the faults
         rec = _Recorder(k, scene, be, list(p.program.fingers), record)
-        result = run_program(p.program, be, on_tick=rec, wall_limit=wall_limit, max_time=max_time)
+        on_tick: Callable[[Any], None] = rec
+        if capture is not None:  # pictures of this trial (primdsl.sim.render.Capture)
+            capture.attach(be)
+            on_tick = _both(rec, capture.tick)
+        result = run_program(p.program, be, on_tick=on_tick, wall_limit=wall_limit, max_time=max_time)
         fault = result.failure in ("simulation_unstable", "backend_fault")
         if not fault:
             try:
@@ -268,6 +340,8 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             from primdsl.sim.scene import Verdict
 
             verdict = Verdict(False, "verdict_error", {}, f"the verdict failed: {type(exc).__name__}: {exc}")
+        if capture is not None:
+            capture.finish(verdict)
         if verdict.failure in k.OVERRIDES:
             cls: str | None = verdict.failure
         elif not result.success:
@@ -276,22 +350,33 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             cls = verdict.failure or "physics_failure"
         else:
             cls = None
+        extra = ""
+        if cls is not None and cls not in k.OVERRIDES and cls not in ("time_limit", "wall_limit") \
+                and cause is not None:  # articulated: what the hand did
+            found = cause()
+            if found is not None:
+                cls, extra = found[0], f"{found[1]} (the program: {result.failure or 'goal'})"
         tr = TrialResult(
             seed=seed, success=cls is None, failure=cls, sim_s=result.time, wall_s=time.perf_counter() - t0,
             physics_s=be.physics_wall, run_s=result.wall,
             state=result.state if not result.success else None,
             where=str(result.span) if not result.success and result.span else None,
             program_failure=result.failure, physics=None if verdict.success else verdict.failure,
-            detail="; ".join(x for x in (verdict.detail, result.message) if x),
+            detail="; ".join(x for x in (verdict.detail, result.message, extra) if x),
             measures=dict(verdict.measures), values=dict(result.values),
             entered=dict(Counter(m.state for m in rec.marks)), marks=rec.marks, series=rec.series,
             faults=fd.record() if fd is not None else None,
+            unseen=unseen() if unseen is not None else None,
         )
         log = getattr(k, "lift_test_log", None)
         if log is not None:
             tr.lift_tests = log(p.program, rec.marks)
         return tr
     except Exception as exc:
+        if capture is not None:
+            capture.close()
+            if type(exc).__name__ == "RenderError":
+                raise
         tb = traceback.extract_tb(exc.__traceback__)[-1]
         return TrialResult(seed=seed, success=False, failure="harness_error",
                            sim_s=be.time() if be is not None else 0.0, wall_s=time.perf_counter() - t0,
@@ -310,6 +395,7 @@ class Summary:
     params: dict[str, Any] = field(default_factory=dict)  # the program's parameters, SI
     program: "Program | None" = None
     faults: str | None = None  # the fault profile's name (None: no faults)
+    frames: dict[str, Any] = field(default_factory=dict)  # the first trial's stills and video (`Capture.record`)
     jobs: int = 1  # processes the trials ran in
     elapsed: float = 0.0  # wall seconds of the trials run now
     engine: str = "local"
@@ -317,6 +403,7 @@ class Summary:
     resumed: int = 0  # trials read back from --out DIR, not run now
     interrupted: bool = False  # stopped (Ctrl-C) before every trial finished
     planned: int = 0  # trials asked for (0: as many as there are results)
+    simulated_hand: dict[str, Any] = field(default_factory=dict)  # `Plan.simulated`
 
     @property
     def trials(self) -> int:
@@ -368,7 +455,10 @@ class Summary:
             "trials_per_s": round(self.ran / self.elapsed, 4) if self.elapsed > 0 else None,
             "engine": self.engine, "set": list(self.overrides), "resumed": self.resumed,
             "interrupted": self.interrupted, "planned": self.planned or n,
+            "simulated_hand": self.simulated_hand,
         }
+        if self.frames:
+            out.update(self.frames)
         if trials:
             out["results"] = [r.to_dict() for r in self.results]
         return out

@@ -60,13 +60,14 @@ def identity(p: Plan, faults: "FaultProfile | None", limits: dict[str, float], *
         "hand": p.hand, "hand_sha": _sha(hand.read_bytes()) if hand.is_file() else None,
         "scene": p.scene.name if p.scene else None,
         "faults": faults.name if faults is not None else "none", "faults_sha": _sha(repr(faults)),
-        "set": list(p.overrides), "limits": {k: float(v) for k, v in sorted(limits.items())}, **extra,
+        "set": list(p.overrides), "limits": {k: float(v) for k, v in sorted(limits.items())},
+        "options": {k: v for k, v in sorted(p.options.items())}, **extra,
     }
 
 
 _WHAT = {"task_sha": "the task file's text", "hand_sha": "the hand profile", "task": "the task", "hand": "the hand",
          "scene": "the scene", "faults": "the fault profile", "faults_sha": "the fault profile",
-         "set": "the --set values", "limits": "the limits", "kind": "the command", "grid": "the --param grid"}
+         "set": "the --set values", "limits": "the limits", "options": "--rig or --tip-sensors", "kind": "the command", "grid": "the --param grid"}
 
 
 class Journal:
@@ -138,13 +139,14 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
                record: str = "none", jobs: int = 1, faults: "FaultProfile | None" = None, engine: str = "local",
                address: str | None = None, out: str | Path | None = None, resume: bool = False,
                hard_limit: float | None = None, init: str | None = None, trace: IO[str] | None = None,
-               view: bool = False, **limits: float) -> Summary:
+               view: bool = False, capture: Any = None, **limits: float) -> Summary:
     """Trials ``seed .. seed + trials - 1`` of a runnable plan on `engine` with `jobs`
     workers: the same results trial for trial whatever the engine and the number of
     workers, in seed order. `record`: 'none', 'first' (the per tick series of the first
     trial run, for plots) or 'all'. `on_trial(i, result)` as trials finish (any order).
-    `out`/`resume`: the journal (module docstring). `limits`: ``wall_limit``,
-    ``max_time``, ``control_period`` of `run_trial`."""
+    `out`/`resume`: the journal (module docstring). `capture` (a
+    `primdsl.sim.render.Capture`) takes pictures of the first trial run, in this process.
+    `limits`: ``wall_limit``, ``max_time``, ``control_period`` of `run_trial`."""
     if p.problem is not None or p.scene is None or p.program is None:
         raise ValueError(f"the plan cannot run: {p.message}")
     journal = Journal(out, identity(p, faults, limits, kind="run"), resume) if out is not None else None
@@ -158,7 +160,7 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
     todo = [s for s in range(seed, seed + trials) if s not in done]
     jobs_ = [Job(s, spec, s, record == "all" or (record == "first" and k == 0)) for k, s in enumerate(todo)]
     results = dict(done)
-    workers = max(1, min(jobs, len(todo))) if jobs > 1 else 1
+    workers = max(1, min(jobs, len(todo))) if jobs > 1 and capture is None else 1
 
     def finish(job: Job, r: TrialResult) -> None:
         results[job.seed] = r
@@ -171,7 +173,9 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
     interrupted = False
     try:
         if jobs_:
-            with open_engine(engine, workers, address=address, hard_limit=hard_limit, trace=trace, view=view) as eng:
+            options = {"capture": capture} if capture is not None else {}
+            with open_engine(engine, workers, address=address, hard_limit=hard_limit, trace=trace, view=view,
+                             **options) as eng:
                 eng.run(jobs_, finish)
     except KeyboardInterrupt:
         interrupted = True
@@ -181,7 +185,8 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
     summary = Summary(p.task, p.hand, p.scene.name, seed, [results[s] for s in sorted(results)],
                       dict(p.program.params), p.program, faults=faults.name if faults is not None else None,
                       jobs=workers, elapsed=time.perf_counter() - t0, engine=engine, overrides=tuple(p.overrides),
-                      resumed=len(done), interrupted=interrupted, planned=trials)
+                      resumed=len(done), interrupted=interrupted, planned=trials,
+                      frames=capture.record() if capture is not None else {}, simulated_hand=dict(p.simulated))
     if interrupted:
         raise Interrupted(summary)
     return summary
@@ -429,14 +434,14 @@ def grid(ranges: Sequence[ParamRange]) -> list[dict[str, float]]:
 
 
 def plan_points(task: str | Path, hand: str, ranges: Sequence[ParamRange], points: Sequence[dict[str, float]],
-                scene: str | None = None, overrides: Sequence[str] = ()) -> list[Plan]:
+                scene: str | None = None, overrides: Sequence[str] = (), **options: bool) -> list[Plan]:
     """A plan per point (the values through ``--set``); the first that cannot run raises
     `SweepInputError` with its message."""
     by_name = {r.name: r for r in ranges}
     plans = []
     for values in points:
         sets = [*overrides, *(by_name[k].setting(v) for k, v in values.items())]
-        p = plan(task, hand, scene, overrides=sets)
+        p = plan(task, hand, scene, overrides=sets, **options)
         if p.problem is not None:
             raise SweepInputError(_problem(p))
         plans.append(p)

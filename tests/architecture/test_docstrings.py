@@ -27,8 +27,7 @@ MODULE_DOCSTRING_LINES = 30
 #: modules whose docstring is the reference of a format or protocol (kept whole on purpose)
 LONG_ON_PURPOSE: set[str] = set()
 #: being rewritten on other branches; their docstrings are shortened when those land
-PENDING = {"primdsl/analysis/derivation.py", "primdsl/analysis/matching.py", "primdsl/sim/backend.py",
-           "primdsl/sim/rig.py", "primdsl/sim/run.py", "primdsl/sim/sweep.py"}
+PENDING = {"primdsl/sim/backend.py", "primdsl/sim/run.py", "primdsl/sim/sweep.py"}
 
 
 def _sources() -> list[Path]:
@@ -122,7 +121,8 @@ TRACKER = re.compile(r"\b(issue|issues|tracker|ticket)\b", re.IGNORECASE)
 def test_the_repository_names_no_machine_and_no_tracker(pattern, what) -> None:
     found = []
     for path in _tracked():
-        if path.suffix in (".png", ".stl", ".obj", ".msh") or path.name == "test_docstrings.py":
+        if path.suffix in (".png", ".stl", ".obj", ".msh") or path.name == "test_docstrings.py" \
+                or "hand_profiles/models/" in path.as_posix():  # third-party models, shipped unchanged
             continue
         try:
             text = path.read_text(encoding="utf-8")

@@ -52,12 +52,13 @@ class TrialSpec:
     limits: tuple[tuple[str, float], ...] = ()  # wall_limit, max_time, control_period of run_trial
     init: str | None = None  # "module:function" called first in every worker (tests, instrumentation)
     sys_path: tuple[str, ...] = ()
+    plan_options: tuple[tuple[str, Any], ...] = ()  # `Plan.options` (rig, tip_sensors)
     key: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         if not self.key:
             text = repr((self.task_path, self.task_text, self.hand, self.scene, self.faults, self.overrides,
-                         self.limits, self.init))
+                         self.limits, self.init, self.plan_options))
             object.__setattr__(self, "key", hashlib.sha1(text.encode("utf-8")).hexdigest()[:16])
 
 
@@ -67,7 +68,8 @@ def spec_of(p: "Plan", faults: "FaultProfile | None" = None, *, init: str | None
     src = p.doc.sources.get(p.path) if p.doc is not None else None
     spec = TrialSpec(p.path, src.text if src is not None else None, p.hand_path,
                      p.scene.name if p.scene else None, faults, tuple(p.overrides),
-                     tuple(sorted((k, float(v)) for k, v in limits.items())), init, tuple(sys.path))
+                     tuple(sorted((k, float(v)) for k, v in limits.items())), init, tuple(sys.path),
+                     tuple(sorted(p.options.items())))
     _PLANS.setdefault(spec.key, p)
     return spec
 
@@ -128,7 +130,7 @@ def plan_for(spec: TrialSpec) -> "Plan":
         _INITED.add(spec.init)
     doc = (api.loads(spec.task_text, spec.task_path, overrides=spec.overrides) if spec.task_text is not None
            else api.load(spec.task_path, overrides=spec.overrides))
-    p = plan(doc, spec.hand, spec.scene)
+    p = plan(doc, spec.hand, spec.scene, **{k: v for k, v in spec.plan_options if k in ("rig", "tip_sensors")})
     if p.problem is not None:
         raise EngineError(f"the worker cannot build the plan: {p.message}")
     if len(_PLANS) > 64:
@@ -137,13 +139,14 @@ def plan_for(spec: TrialSpec) -> "Plan":
     return p
 
 
-def run_job(job: Job, trace: Any = None, view: bool = False) -> "TrialResult":
-    """Run one job in this process (what every engine's worker does)."""
+def run_job(job: Job, trace: Any = None, view: bool = False, capture: Any = None) -> "TrialResult":
+    """Run one job in this process (what every engine's worker does); `capture` (a
+    `primdsl.sim.render.Capture`) takes its pictures."""
     from primdsl.sim.run import run_trial
 
     p = plan_for(job.spec)
     r = run_trial(p, job.seed, record=job.record, faults=job.spec.faults, trace=trace, view=view,
-                  **dict(job.spec.limits))
+                  **({"capture": capture} if capture is not None else {}), **dict(job.spec.limits))
     if not job.record:
         r.series = None
     return r

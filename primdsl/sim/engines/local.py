@@ -123,9 +123,10 @@ class LocalEngine:
     name = "local"
 
     def __init__(self, workers: int = 1, *, hard_limit: float | None = None, trace: IO[str] | None = None,
-                 view: bool = False) -> None:
-        if view and workers > 1:
-            raise EngineError("the viewer needs --jobs 1")
+                 view: bool = False, capture: Any = None) -> None:
+        if (view or capture is not None) and workers > 1:
+            raise EngineError("the viewer, stills and video need --jobs 1")
+        self.capture = capture  # pictures of the first job run (in this process)
         self.workers = max(1, workers)
         self.hard_limit, self.trace, self.view = hard_limit, trace, view
         self._ctx: Any = None
@@ -145,7 +146,8 @@ class LocalEngine:
             return
         if self.workers == 1 or len(jobs) == 1 and not self._pool:
             for job in jobs:
-                on_result(job, run_job(job, self.trace, self.view))
+                capture, self.capture = self.capture, None
+                on_result(job, run_job(job, self.trace, self.view, capture))
             return
         self._run_pool(list(jobs), on_result)
 

@@ -81,9 +81,9 @@ class RayEngine:
     name = "ray"
 
     def __init__(self, workers: int = 1, *, address: str | None = None, hard_limit: float | None = None,
-                 trace: Any = None, view: bool = False) -> None:
-        if trace is not None or view:
-            raise EngineError("--trace and --view need --engine local")
+                 trace: Any = None, view: bool = False, capture: Any = None) -> None:
+        if trace is not None or view or capture is not None:
+            raise EngineError("--trace, --view, --stills and --video need --engine local")
         ray = _ray()
         if address:
             check_address(address)
