@@ -33,7 +33,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from primdsl.sim.run import plan, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import plan, wilson  # noqa: E402
+from primdsl.sim.sweep import run_trials  # noqa: E402
 
 ALLEGRO = "hand_profiles/models/wonik_allegro/right_hand.xml"
 SHADOW = "hand_profiles/models/shadow_hand/right_hand.xml"

@@ -28,7 +28,7 @@ Measures, each as a ratio of two timings taken in this run on this machine:
 
 ``--quick`` (a few minutes): 20 cap and 6 towel trials per cell, fewer repetitions; the
 full run: 200 trials per cell. Only a full run writes the committed bench/results.md and
-bench/results.json; a quick or smaller run writes into bench/out/ (not committed). The load average is recorded with the
+bench/results.json; a quick or smaller run writes `bench/out/` (not committed). The load average is recorded with the
 numbers: the machine's two cores are shared, and every timing ratio suffers from other
 work on it.
 """
@@ -48,7 +48,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from primdsl.sim.run import plan, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import plan, wilson  # noqa: E402
+from primdsl.sim.sweep import run_trials  # noqa: E402
 
 TASKS = {"childproof_cap": ROOT / "tasks" / "childproof_cap.prim", "towel_picking": ROOT / "tasks" / "towel_picking.prim"}
 HANDS = {"childproof_cap": ["utah_mit"], "towel_picking": ["fig6_minimal", "yaskawa_4f"]}
@@ -174,7 +175,7 @@ def jobs_speedup(trials: int, seed: int, rounds: int = 1) -> dict[str, Any]:
       results, the last trial running alone) costs.
 
     The fork server is started first, as after a process's first sweep."""
-    from primdsl.sim.sweep import prestart
+    from primdsl.sim.engines.local import prestart
 
     p = plan(TASKS["childproof_cap"], _hand("utah_mit"))
     prestart()

@@ -40,7 +40,8 @@ try:  # offscreen OpenGL for the pictures, chosen before mujoco is imported
     prepare_gl()
 except RenderError:
     pass
-from primdsl.sim.run import plan, run_trial, run_trials, wilson  # noqa: E402
+from primdsl.sim.run import plan, run_trial, wilson  # noqa: E402
+from primdsl.sim.sweep import run_trials  # noqa: E402
 
 #: scene -> (task file, hand)
 CELLS = {

@@ -23,15 +23,17 @@ __all__ = [
 ]
 
 
-def load(path: str | os.PathLike) -> Document:
+def load(path: str | os.PathLike, *, overrides: Sequence[str] = ()) -> Document:
     """Parse, import and check a task file; the program is lowered once and kept in the
-    document (`compile` returns it), so its own checks are among the diagnostics."""
-    return _lowered(load_file(path))
+    document (`compile` returns it), so its own checks are among the diagnostics.
+    `overrides`: ``NAME=VALUE`` values of its parameters (``--set``), parsed and
+    unit-checked like the file."""
+    return _lowered(load_file(path, overrides=overrides))
 
 
-def loads(text: str, path: str = "<string>") -> Document:
+def loads(text: str, path: str = "<string>", *, overrides: Sequence[str] = ()) -> Document:
     """Parse, import and check a task given as text (and lower it once, as `load`)."""
-    return _lowered(load_text(text, path))
+    return _lowered(load_text(text, path, overrides=overrides))
 
 
 def _lowered(doc: Document) -> Document:

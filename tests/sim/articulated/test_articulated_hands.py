@@ -151,7 +151,8 @@ def test_no_force_sensing_is_refused_and_tip_sensors_are_reported():
     ("towel_picking.prim", "allegro", 1.7, "B"),
 ])
 def test_one_short_trial_of_each_task(task, hand, limit, reached):
-    from primdsl.sim.run import run_trial, run_trials
+    from primdsl.sim.run import run_trial
+    from primdsl.sim.sweep import run_trials
 
     p = _plan(task, HANDS[hand], tip_sensors=True)
     r = run_trial(p, 0, max_time=limit)

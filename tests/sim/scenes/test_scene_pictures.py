@@ -9,7 +9,8 @@ import pytest
 
 from primdsl.cli import main
 from primdsl.sim import render
-from primdsl.sim.run import plan, run_trial, run_trials
+from primdsl.sim.run import plan, run_trial
+from primdsl.sim.sweep import run_trials
 
 pytestmark = pytest.mark.sim
 ROOT = Path(__file__).resolve().parents[3]

@@ -63,7 +63,7 @@ def test_the_scene_is_the_same_for_the_same_seed_and_changes_with_it():
 
 
 def test_trials_of_a_scene_file_in_worker_processes_are_the_same(tmp_path):
-    from primdsl.sim.run import run_trials
+    from primdsl.sim.sweep import run_trials
 
     copy = tmp_path / "box.toml"  # a file scene, not a registered one: the workers read it too
     copy.write_text((scenes.DATA_DIR / "box_pinch_lift.toml").read_text(encoding="utf-8"), encoding="utf-8")
