@@ -14,7 +14,8 @@ import pytest
 from primdsl.cli import main
 from primdsl.sim import plot
 from primdsl.sim.report_page import write_report
-from primdsl.sim.run import plan, run_trials, wilson
+from primdsl.sim.run import plan, wilson
+from primdsl.sim.sweep import run_trials
 
 pytestmark = pytest.mark.sim
 ROOT = Path(__file__).resolve().parents[2]
