@@ -1,46 +1,11 @@
 """`MujocoBackend`: the `primdsl.backend.Backend` protocol on a MuJoCo hand rig and scene.
 
-Realisation rules (what a command does to the rig of `primdsl.sim.rig`):
-
-* The spec is compiled with ``compiler.degree = False``: joint ranges (and any Euler
-  angles) that scenes write are radians, like everything else in SI.
-* Task frame = the scene's nominal task frame: world axes, origin `scene.nominal_frame()`.
-  The palm starts at `scene.palm_home()` (`SimHand.palm_home` is not read).
-  `position(f)` is the tip geom's centre (sphere centre, capsule midpoint) in that frame,
-  noise-free; `force(f)` is the contact sensor's net force the tip applies, task frame,
-  plus seeded Gaussian noise (std `noise` per component, one draw per finger per step).
-  A finger without force sensing reads ``(0, 0, 0)``; `HAND` reads ``(0, 0, 0)`` and its
-  position is the palm origin.
-* Modes per axis, set by editing the position actuator's gains and the motor's ctrl when a
-  command arrives (nothing is recomputed per period):
-  ``p``: stiffness `RigGains.*_kp`, damping `*_kv`, target ``position``, feed-forward
-  ``damping * velocity``. ``f``: no stiffness, damping `*_force_damping`, motor =
-  ``force``. ``i``: stiffness K, damping ``max(D, force_damping)``, target ``position``,
-  motor = reference ``force`` + ``D * velocity``. The impedance mass M is not realised:
-  the apparent mass is the rig's (tip mass + armature, or palm + what it carries).
-* Ramps (`follows_ramps`): a p or i command with a velocity moves its target by
-  ``velocity * control_period`` a period, from the period after the command, until it
-  reaches the command's goal (then the velocity feed-forward is taken off) or the next
-  command on the channel; a dither adds its sine to the target. Both are advanced in
-  `step`, before the physics.
-* A *fixed* finger (no axes of its own) is moved by the arm: its p/i target minus its home
-  offset becomes the palm target, its f command a palm force. The moving fingers' forces
-  are taken up by the arm (see the rig), so a fixed finger applies what it is commanded
-  whatever the others push, and `HAND` in f mode applies its force through whatever the
-  palm and fixed fingers touch. If a fixed finger and `HAND` both command an arm axis, the
-  fixed finger wins: once a fixed finger has commanded that axis, `HAND` commands on it
-  are ignored (counted in `overridden`).
-* A *moving* finger's axes that the arm also has act in the task frame (the rig's tendon
-  = palm + finger joint): it holds its task position while the palm moves, and moves with
-  the palm only when its target is shifted. Its other axes act relative to the palm.
-* Commands on axes a finger does not offer are ignored (counted in `ignored`): such an
-  axis is held rigidly by the palm. Unused fingers (`used=False`) are parked at
-  ``home + park_offset`` on the palm (p mode) and move with it; they are not offered.
-* One `step()` = one control period = `control_period / scene.timestep` physics steps
-  (must be an integer). MuJoCo resetting the state (what it does on a NaN, inf or huge
-  qpos/qvel/qacc: the clock goes back, checked every period; its warning counters,
-  checked every `speed_check_every` periods) or a speed above `max_speed` (m/s or rad/s,
-  same period) raises `BackendFault(kind="simulation_unstable")`.
+Each axis of a fingertip is a position actuator and a motor on a slide of the rig
+(`primdsl.sim.rig`); a command sets their gains and controls when it arrives (p, f and i
+modes), ramps and dithers advance in `step`, a finger fixed to the palm is moved by the
+arm, and MuJoCo resetting the state or a runaway speed is a
+`BackendFault(kind="simulation_unstable")`. docs/models.md ("The rig's backend") gives the
+realisation rules in full.
 """
 from __future__ import annotations
 

@@ -27,7 +27,7 @@ MODULE_DOCSTRING_LINES = 30
 #: modules whose docstring is the reference of a format or protocol (kept whole on purpose)
 LONG_ON_PURPOSE: set[str] = set()
 #: being rewritten on other branches; their docstrings are shortened when those land
-PENDING = {"primdsl/sim/backend.py", "primdsl/sim/run.py", "primdsl/sim/sweep.py"}
+PENDING: set[str] = set()
 
 
 def _sources() -> list[Path]:

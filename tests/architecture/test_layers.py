@@ -84,12 +84,8 @@ def _layer(top: str) -> int:
     raise AssertionError(f"primdsl.{top} is in no layer of this test (add it to LAYERS and docs/architecture.md)")
 
 
-#: cycles being taken apart on another branch (the trial runner and its worker processes)
-KNOWN_CYCLES: list[list[str]] = [["primdsl.sim.run", "primdsl.sim.sweep"]]
-
-
 def test_no_import_cycle() -> None:
-    assert [c for c in _cycles(_imports(_modules())) if c not in KNOWN_CYCLES] == []
+    assert _cycles(_imports(_modules())) == []
 
 
 def test_the_walker_finds_a_cycle() -> None:
