@@ -14,9 +14,10 @@ class RegistryError(LookupError):
 
 
 class Registry(Generic[T]):
-    def __init__(self, group: str, what: str) -> None:
+    def __init__(self, group: str, what: str, kind: type | None = None) -> None:
         self.group = group  # entry point group, e.g. "primdsl.backends"
         self.what = what  # what an entry is, for messages ("backend")
+        self.kind = kind  # the class every entry is an instance of, where there is one
         self._entries: dict[str, T] = {}
         self._origin: dict[str, str] = {}
         self._pending: dict[str, object] | None = None  # entry points not loaded yet
@@ -28,6 +29,27 @@ class Registry(Generic[T]):
         self._entries[name] = entry
         self._origin[name] = origin
         return entry
+
+    def add(self, name: str, entry: T, *, source: object = None, replace: bool = False) -> T:
+        """`register` for a user-facing call: the entry must be a `kind`, and its origin is
+        the module `source` (a function of the entry's) comes from ("primdsl" for ours)."""
+        if self.kind is not None and not isinstance(entry, self.kind):
+            raise TypeError(f"a {self.what} must be a {self.kind.__name__}, not {type(entry).__name__}")
+        module = getattr(source, "__module__", None) or "primdsl"
+        return self.register(name, entry, origin="primdsl" if module.startswith("primdsl.") else module,
+                             replace=replace)
+
+    def find(self, name: str) -> T | str:
+        """The entry of `name`, or why there is none (unknown, its entry point fails, or it
+        is not a `kind`): for callers that turn the reason into a diagnostic."""
+        try:
+            found = self.get(name)
+        except RegistryError as exc:
+            return str(exc)
+        if self.kind is not None and not isinstance(found, self.kind):
+            return (f"{self.what} {name!r} ({self.origin(name)}) is a {type(found).__name__}, "
+                    f"not a {self.kind.__name__}")
+        return found
 
     def _discover(self) -> dict[str, object]:
         if self._pending is None:

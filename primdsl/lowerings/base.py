@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, Callable, Protocol
 from .. import units as U
 from ..names import AXES, AXIS_INDEX
 from ..records import record
-from ..registry import Registry, RegistryError
+from ..registry import Registry
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..lower import program as P
@@ -129,27 +129,18 @@ class Lowering:
 
 #: every lowering by name: the built-in ones and those of the entry-point group
 #: `primdsl.lowerings`
-LOWERINGS: Registry[Lowering] = Registry("primdsl.lowerings", "lowering")
+LOWERINGS: Registry[Lowering] = Registry("primdsl.lowerings", "lowering", Lowering)
 
 
 def register_lowering(lowering: Lowering, *, replace: bool = False) -> Lowering:
     """Add a lowering to `LOWERINGS` (a name taken already is an error unless `replace`)."""
-    if not isinstance(lowering, Lowering):
-        raise TypeError(f"register_lowering takes a Lowering, not {type(lowering).__name__}")
-    module = getattr(lowering.lower, "__module__", None) or "primdsl"
-    return LOWERINGS.register(lowering.name, lowering, origin="primdsl" if module.startswith("primdsl.") else module,
-                              replace=replace)
+    return LOWERINGS.add(getattr(lowering, "name", ""), lowering, source=getattr(lowering, "lower", None),
+                         replace=replace)
 
 
 def find_lowering(name: str) -> Lowering | str:
     """The lowering of `name`, or why there is none (unknown, or its entry point fails)."""
-    try:
-        found = LOWERINGS.get(name)
-    except RegistryError as exc:
-        return str(exc)
-    if not isinstance(found, Lowering):
-        return f"lowering {name!r} ({LOWERINGS.origin(name)}) is a {type(found).__name__}, not a Lowering"
-    return found
+    return LOWERINGS.find(name)
 
 
 def axis_of(vec: tuple[float, float, float]) -> tuple[str, float] | None:

@@ -9,7 +9,7 @@ from ...diagnostics import Diagnostic, error
 from ...lower import program as P
 from ...names import AXES, AXIS_INDEX
 from ...records import record
-from ...registry import Registry, RegistryError
+from ...registry import Registry
 
 __all__ = ["AXES", "AXIS_INDEX", "AxisDriver", "Activity", "ActivityType", "ACTIVITIES", "register_activity",
            "find_activity", "check_activities"]
@@ -68,27 +68,18 @@ class ActivityType:
 
 #: every activity by kind: the built-in ones and those of the entry-point group
 #: `primdsl.activities`
-ACTIVITIES: Registry[ActivityType] = Registry("primdsl.activities", "activity")
+ACTIVITIES: Registry[ActivityType] = Registry("primdsl.activities", "activity", ActivityType)
 
 
 def register_activity(activity: ActivityType, *, replace: bool = False) -> ActivityType:
     """Add an activity kind to `ACTIVITIES` (a kind taken already is an error unless `replace`)."""
-    if not isinstance(activity, ActivityType):
-        raise TypeError(f"register_activity takes an ActivityType, not {type(activity).__name__}")
-    module = getattr(activity.start, "__module__", None) or "primdsl"
-    return ACTIVITIES.register(activity.kind, activity, origin="primdsl" if module.startswith("primdsl.") else module,
-                               replace=replace)
+    return ACTIVITIES.add(getattr(activity, "kind", ""), activity, source=getattr(activity, "start", None),
+                          replace=replace)
 
 
 def find_activity(kind: str) -> ActivityType | str:
     """The activity of `kind`, or why there is none (unknown, or its entry point fails)."""
-    try:
-        found = ACTIVITIES.get(kind)
-    except RegistryError as exc:
-        return str(exc)
-    if not isinstance(found, ActivityType):
-        return f"activity {kind!r} ({ACTIVITIES.origin(kind)}) is a {type(found).__name__}, not an ActivityType"
-    return found
+    return ACTIVITIES.find(kind)
 
 
 def check_activities(program: P.Program) -> list[Diagnostic]:
