@@ -1,6 +1,6 @@
 """From a hand profile and a task to the hand the simulation builds (`SimHand`).
 
-* `hand_mapping(doc, profile)`: `primdsl.analysis.hand_mapping`'s answer (hand frame = task
+* `sim_mapping(doc, profile)`: `primdsl.analysis.hand_mapping`'s answer (hand frame = task
   frame): task finger -> hand finger, or what is missing, and the requirements it meets.
 * `hand_spec(profile, mapping, task_fingers, requirements)`: per task finger what the
   hand gives it (`MappedFinger`); the profile's other fingers are listed as unused.
@@ -90,7 +90,7 @@ def load_hand(path: str | Path) -> HandProfile:
     return resolve_hand(str(path))
 
 
-def hand_mapping(doc: "Document", profile: HandProfile) -> Mapping:
+def sim_mapping(doc: "Document", profile: HandProfile) -> Mapping:
     """Task finger -> hand finger for a checked document, or the unmet requirements and
     what would make the hand fit (`primdsl.analysis.hand_mapping`)."""
     from primdsl.analysis.matching import hand_mapping as analyse

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Callable
 
-from primdsl.sim.hands import HandSpec, Mapping, hand_mapping, hand_spec, load_hand
+from primdsl.sim.hands import HandSpec, Mapping, hand_spec, load_hand, sim_mapping
 from primdsl.sim.scenes import Mark, SceneEntry, find
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -106,7 +106,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
                    "model": str(hand) if articulated else None,
                    "joints": sum(len(f.joints) for f in profile.fingers) if articulated else None,
                    "added_sensors": [f"tip force sensor on {f}" for f in sensed]}
-    p.mapping = hand_mapping(doc, profile)
+    p.mapping = sim_mapping(doc, profile)
     if not p.mapping.feasible:
         p.problem = "infeasible"
         p.message = f"{p.task} is not feasible on {p.mapping.hand}"
