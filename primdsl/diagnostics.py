@@ -12,7 +12,6 @@ a severity, a message, a primary span, and optional notes pointing at related pl
 """
 from __future__ import annotations
 
-import difflib
 from dataclasses import field
 from .records import record
 from enum import Enum
@@ -83,6 +82,8 @@ def did_you_mean(name: str, candidates: Iterable[str]) -> str:
     lowered = {c.lower(): c for c in cands}
     if name.lower() in lowered and lowered[name.lower()] != name:
         return f"; did you mean '{lowered[name.lower()]}'?"
+    import difflib  # here: only a name that is not found pays for it
+
     close = difflib.get_close_matches(name, cands, n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""
 

@@ -21,7 +21,7 @@ driven along the plane's normal gets H010 at the motion.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Iterable
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -31,9 +31,10 @@ if TYPE_CHECKING:  # pragma: no cover
 # the lowering (the data model is `Program` of the lowering's `program` module).
 
 from ..names import AXES
+from ..records import record
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class AxisUse:
     """One reason a finger axis is driven: the program state, the axis and how."""
 
@@ -44,7 +45,7 @@ class AxisUse:
     span: object = None
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class FingerNeeds:
     """What the program asks of one task finger (see the module docstring)."""
 

@@ -3,7 +3,6 @@ loading the task a command works on, and writing an output file atomically."""
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
@@ -53,6 +52,8 @@ def print_diagnostics(docs, fmt: str, out=None) -> int:
             "errors": errors,
             "warnings": sum(len(d.warnings) for d in docs),
         }
+        import json
+
         print(json.dumps(payload, indent=2), file=out)
         return errors
     for d in docs:
