@@ -13,6 +13,7 @@ from __future__ import annotations
 import difflib
 import re
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
@@ -171,14 +172,24 @@ def line_of(lines: dict[KeyPath, int], path: KeyPath) -> int:
     return 1
 
 
-def key_lines(text: str) -> dict[KeyPath, int]:
-    """Map key paths of a TOML text to the line (1-based) where each is first written.
+@dataclass(frozen=True)
+class KeyPlace:
+    """Where a key and its value are written (1-based line; 1-based columns)."""
 
-    Tables map to their header line, ``[[finger]]`` tables to ("finger", index) (and the
-    first also to ("finger",)). Lines inside multi-line strings and arrays are not mistaken
-    for keys.
+    line: int
+    col: int  # of the key
+    vcol: int  # of the value
+    vend: int  # end of the value on its line (exclusive)
+
+
+def key_places(text: str) -> dict[KeyPath, KeyPlace]:
+    """Map key paths of a TOML text to where each is first written.
+
+    Tables map to their header, ``[[finger]]`` tables to ("finger", index) (and the first
+    also to ("finger",)). Lines inside multi-line strings and arrays are not mistaken for
+    keys.
     """
-    lines: dict[KeyPath, int] = {}
+    out: dict[KeyPath, KeyPlace] = {}
     table: KeyPath = ()
     counts: dict[KeyPath, int] = {}
     scanner = _ValueScanner()
@@ -189,19 +200,27 @@ def key_lines(text: str) -> dict[KeyPath, int]:
         header = _HEADER.match(line)
         if header:
             name = _split_key(header[2])
+            where = KeyPlace(number, header.start(2) + 1, header.start(2) + 1, header.end(2) + 1)
             if header[1] == "[[":
                 counts[name] = counts.get(name, -1) + 1
                 table = name + (counts[name],)
-                lines.setdefault(name, number)
+                out.setdefault(name, where)
             else:
                 table = name
-            lines.setdefault(table, number)
+            out.setdefault(table, where)
             continue
         key = _KEY.match(line)
         if key:
-            lines.setdefault(table + _split_key(key[1]), number)
-            scanner.feed(line[key.end():])
-    return lines
+            rest = line[key.end():]
+            v0 = key.end() + len(rest) - len(rest.lstrip())
+            out.setdefault(table + _split_key(key[1]), KeyPlace(number, key.start(1) + 1, v0 + 1, _value_end(line, v0) + 1))
+            scanner.feed(rest)
+    return out
+
+
+def key_lines(text: str) -> dict[KeyPath, int]:
+    """Key path -> the line (1-based) where it is first written (`key_places`' lines)."""
+    return {path: place.line for path, place in key_places(text).items()}
 
 
 def _split_key(key: str) -> KeyPath:
@@ -276,3 +295,22 @@ def toml_nesting(text: str) -> tuple[int, int] | None:
         if scanner.over is not None:
             return number, scanner.over
     return None
+
+
+def _value_end(line: str, start: int) -> int:
+    """End of a one-line value (before a trailing comment)."""
+    i, quote = start, None
+    while i < len(line):
+        c = line[i]
+        if quote:
+            if c == "\\" and quote == '"':
+                i += 2
+                continue
+            if c == quote:
+                quote = None
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            break
+        i += 1
+    return len(line[:i].rstrip())

@@ -35,7 +35,7 @@ from typing import Any
 
 from primdsl import units as U
 from primdsl.diagnostics import Diagnostic, did_you_mean, error
-from primdsl.hands.load import _HEADER, _KEY, _split_key, _ValueScanner
+from primdsl.hands.load import key_places
 from primdsl.source import Source, Span
 from primdsl.sim.scenes.predicates import parse_predicate
 
@@ -201,66 +201,6 @@ class SceneSpec:
         return [j.name for j in self.joints] + [n for m in self.mjcf for n in m.joints]
 
 
-# ---------------------------------------------------------------------- positions
-@dataclass
-class _Where:
-    line: int
-    col: int  # of the key
-    vcol: int  # of the value
-    vend: int  # end of the value on its line (exclusive)
-
-
-def locate(text: str) -> dict[KeyPath, _Where]:
-    """Key path -> where the key and its value are written. Tables map to their header;
-    ``[[body]]`` tables to ("body", index)."""
-    out: dict[KeyPath, _Where] = {}
-    table: KeyPath = ()
-    counts: dict[KeyPath, int] = {}
-    scanner = _ValueScanner()
-    for number, line in enumerate(text.splitlines(), start=1):
-        if scanner.inside:
-            scanner.feed(line)
-            continue
-        header = _HEADER.match(line)
-        if header:
-            name = _split_key(header[2])
-            if header[1] == "[[":
-                counts[name] = counts.get(name, -1) + 1
-                table = name + (counts[name],)
-                out.setdefault(name, _Where(number, header.start(2) + 1, header.start(2) + 1, header.end(2) + 1))
-            else:
-                table = name
-            out.setdefault(table, _Where(number, header.start(2) + 1, header.start(2) + 1, header.end(2) + 1))
-            continue
-        key = _KEY.match(line)
-        if key:
-            rest = line[key.end():]
-            v0 = key.end() + len(rest) - len(rest.lstrip())
-            end = _value_end(line, v0)
-            out.setdefault(table + _split_key(key[1]), _Where(number, key.start(1) + 1, v0 + 1, end + 1))
-            scanner.feed(rest)
-    return out
-
-
-def _value_end(line: str, start: int) -> int:
-    """End of a one-line value (before a trailing comment)."""
-    i, quote = start, None
-    while i < len(line):
-        c = line[i]
-        if quote:
-            if c == "\\" and quote == '"':
-                i += 2
-                continue
-            if c == quote:
-                quote = None
-        elif c in "\"'":
-            quote = c
-        elif c == "#":
-            break
-        i += 1
-    return len(line[:i].rstrip())
-
-
 # ---------------------------------------------------------------------- the loader
 class _Ctx:
     """Collects diagnostics with positions from the key paths of one file."""
@@ -268,7 +208,7 @@ class _Ctx:
     def __init__(self, path: str, text: str) -> None:
         self.path, self.text = path, text
         self.source = Source(path, text)
-        self.where = locate(text)
+        self.where = key_places(text)
         self.diags: list[Diagnostic] = []
 
     def span(self, path: KeyPath, *, value: bool = True, offset: int | None = None, length: int = 0) -> Span:
