@@ -57,6 +57,16 @@ class MujocoBackend:
         spec.modelname = f"{scene.name}_{hand.name}"
         spec.compiler.degree = False  # every angle a scene puts in the spec is in radians
         self.layout: RigLayout = add_rig(spec, hand, self.origin, tuple(self.palm_home), gains)
+        self._compile(spec, time_physics)
+        self._setup_channels()
+        scene.bind(self.model, self.data)
+        self._last_time = float(self.data.time)
+        self._init_run_state(view, realtime)
+
+    def _compile(self, spec, time_physics: bool) -> None:
+        """Add the scene to a spec that holds the hand, compile it, and split the control
+        period into physics steps (a subclass that builds its own hand calls this too)."""
+        scene = self.scene
         scene.build(spec)
         spec.option.timestep = scene.timestep
         self.spec = spec
@@ -64,14 +74,10 @@ class MujocoBackend:
         self.data = mujoco.MjData(self.model)
         nsub = self.control_period / scene.timestep
         if abs(nsub - round(nsub)) > 1e-9 or round(nsub) < 1:
-            raise ValueError(f"control period {control_period} s must be an integer multiple "
+            raise ValueError(f"control period {self.control_period} s must be an integer multiple "
                              f"of the scene's timestep {scene.timestep} s")
         self._nsub = int(round(nsub))
         self._one_step = self._nsub == 1 and not time_physics  # step() calls mj_step itself
-        self._setup_channels()
-        scene.bind(self.model, self.data)
-        self._last_time = float(self.data.time)
-        self._init_run_state(view, realtime)
 
     def _init_run_state(self, view: bool, realtime: bool) -> None:
         """What a run keeps from step to step (a subclass that builds its own model calls

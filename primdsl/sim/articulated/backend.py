@@ -85,17 +85,7 @@ class ArticulatedBackend(MujocoBackend):
             tip_sensors=tip_sensors, plane=plane)
         self.hand = SimHand(self.hand.name, tuple(dataclasses.replace(f, home=self.layout.homes[f.name])
                                                   for f in self.hand.fingers), self.hand.arm_axes, self.hand.palm_home)
-        scene.build(spec)
-        spec.option.timestep = scene.timestep
-        self.spec = spec
-        self.model = spec.compile()
-        self.data = mujoco.MjData(self.model)
-        nsub = self.control_period / scene.timestep
-        if abs(nsub - round(nsub)) > 1e-9 or round(nsub) < 1:
-            raise ValueError(f"control period {control_period} s must be an integer multiple "
-                             f"of the scene's timestep {scene.timestep} s")
-        self._nsub = int(round(nsub))
-        self._one_step = self._nsub == 1 and not time_physics  # MujocoBackend.step calls mj_step itself
+        self._compile(spec, time_physics)
         self._setup_fingers()
         self._reach_homes()
         self._setup_channels()
