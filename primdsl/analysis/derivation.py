@@ -234,21 +234,27 @@ def _pairs(table: TableOne) -> list[tuple[str, str]]:
     return sorted(pairs, key=lambda p: (order(p[0]), order(p[1])))
 
 
+def _fixed_reasons(f: str, uses: list, fixed: frozenset[str]) -> list[Reason]:
+    """Why finger f may be fixed: each of its primitive actions is one-way or arm motion."""
+    if not uses:
+        return [Reason(state=None, primitive=None, requirement="fixed", text=f"{f} takes part in no primitive action")]
+    reasons = []
+    for u in uses:
+        how = _covered(u, f, fixed)
+        moving = [g for g in u.fingers if g != f and g not in fixed]
+        pinned = " (the task names it so)" if u.fixed_side == f else ""
+        text = (f"{u.prim.name} can be done one-way: {f} is the fixed side{pinned} and {_and(moving)} "
+                f"move{'s' if len(moving) == 1 else ''}" if how == "one_way"
+                else f"{u.prim.name} can be realised by arm motion without finger motion")
+        reasons.append(Reason(state=u.state, primitive=str(u.action), requirement="fixed", text=text))
+    return reasons
+
+
 def _finger(table: TableOne, f: str, fixed: frozenset[str], preferred: frozenset[str]) -> FingerRequirement:
     uses = [u for u in table.uses if f in u.fingers]
     reasons: list[Reason] = []
     if f in fixed:
-        if not uses:
-            reasons.append(Reason(state=None, primitive=None, requirement="fixed",
-                                  text=f"{f} takes part in no primitive action"))
-        for u in uses:
-            how = _covered(u, f, fixed)
-            moving = [g for g in u.fingers if g != f and g not in fixed]
-            pinned = " (the task names it so)" if u.fixed_side == f else ""
-            text = (f"{u.prim.name} can be done one-way: {f} is the fixed side{pinned} and {_and(moving)} "
-                    f"move{'s' if len(moving) == 1 else ''}" if how == "one_way"
-                    else f"{u.prim.name} can be realised by arm motion without finger motion")
-            reasons.append(Reason(state=u.state, primitive=str(u.action), requirement="fixed", text=text))
+        reasons += _fixed_reasons(f, uses, fixed)
         dof, level = 0, 0
     else:
         why = violation(table, frozenset({f}))
@@ -292,17 +298,7 @@ def _from_program(table: TableOne, f: str, fixed: frozenset[str], preferred: fro
     reasons: list[Reason] = []
     axes = need.driven
     if f in fixed:
-        if not uses:
-            reasons.append(Reason(state=None, primitive=None, requirement="fixed",
-                                  text=f"{f} takes part in no primitive action"))
-        for u in uses:
-            how = _covered(u, f, fixed)
-            moving = [g for g in u.fingers if g != f and g not in fixed]
-            pinned = " (the task names it so)" if u.fixed_side == f else ""
-            text = (f"{u.prim.name} can be done one-way: {f} is the fixed side{pinned} and {_and(moving)} "
-                    f"move{'s' if len(moving) == 1 else ''}" if how == "one_way"
-                    else f"{u.prim.name} can be realised by arm motion without finger motion")
-            reasons.append(Reason(state=u.state, primitive=str(u.action), requirement="fixed", text=text))
+        reasons += _fixed_reasons(f, uses, fixed)
         for a in axes:
             for u in need.axes[a]:
                 reasons.append(_use_reason(f, u, "fixed", by_arm=True))
