@@ -27,17 +27,53 @@ def same(r) -> dict:
     return {k: v for k, v in r.to_dict().items() if k not in TIMING}
 
 
-def test_ray_gives_the_local_engines_outcomes_and_nothing_ends_its_sweep(tmp_path):
-    """On one local Ray of 2 CPUs: the local engine's outcomes seed by seed; then a dead
-    actor, a hung one (killed at the hard limit) and a blow-up are each their trial's
-    classified failure, and the other trials run."""
-    ray = pytest.importorskip("ray")
+def _hooked(engine, tmp_path, hard_limit: float) -> dict:
+    """Seeds 0-5 of the cap task (its loop bounded at 2) on `engine` with 2 workers, the
+    hooks of `test_sweep.HOOK` installed in each: seed 0's worker dies, seed 1's hangs,
+    seed 2 blows up. The worker that runs seed 0 holds a second job waiting behind it."""
     import textwrap
 
     from primdsl import api
+    from primdsl.sim.engines import Job, open_engine, spec_of
+    from test_sweep import HOOK
+
+    p = plan(api.loads(TASK.read_text(encoding="utf-8").replace("at most 16", "at most 2"), str(TASK)), UTAH)
+    (tmp_path / "sweep_hooks.py").write_text(textwrap.dedent(HOOK), encoding="utf-8")
+    sys.path.insert(0, str(tmp_path))
+    got: dict = {}
+    try:
+        spec = spec_of(p, None, init="sweep_hooks:install", wall_limit=30.0)
+        with open_engine(engine, 2, hard_limit=hard_limit) as eng:
+            eng.run([Job(s, spec, s) for s in range(6)], lambda job, r: got.__setitem__(job.seed, r))
+            requeued = eng.requeued
+    finally:
+        sys.path.remove(str(tmp_path))
+    assert sorted(got) == list(range(6))  # every seed exactly once
+    assert requeued >= 1  # the job behind seed 0 ran again on another worker
+    return got
+
+
+def _assert_hooked(got: dict, died: str) -> None:
+    assert got[0].failure == "harness_error" and died in got[0].detail
+    assert got[1].failure == "wall_limit" and "killed" in got[1].detail
+    assert got[2].failure == "simulation_unstable"
+    assert all(got[s].failure == "loop_bound_exceeded" for s in (3, 4, 5))
+
+
+def test_a_job_waiting_behind_a_dead_or_killed_worker_runs_again(tmp_path):
+    """Local engine: a worker holds a second job while there are more jobs than workers;
+    when its trial kills it (or it hangs and is killed), that job runs on another."""
+    _assert_hooked(_hooked("local", tmp_path, 4.0), "died (exit code 3)")
+
+
+def test_ray_gives_the_local_engines_outcomes_and_nothing_ends_its_sweep(tmp_path):
+    """On one local Ray of 2 CPUs: the local engine's outcomes seed by seed; then a dead
+    actor, a hung one (killed at the hard limit) and a blow-up are each their trial's
+    classified failure, the job waiting behind them runs again, and the other trials run."""
+    ray = pytest.importorskip("ray")
+    from primdsl import api
     from primdsl.sim.faults import get_profile
     from primdsl.sim.sweep import run_trials
-    from test_sweep import HOOK
 
     p = plan(api.loads(TASK.read_text(encoding="utf-8").replace("at most 16", "at most 2"), str(TASK)), UTAH)
     faults = get_profile("default")
@@ -49,18 +85,10 @@ def test_ray_gives_the_local_engines_outcomes_and_nothing_ends_its_sweep(tmp_pat
         assert [r.seed for r in on_ray.results] == [5, 6, 7, 8]
         assert [same(r) for r in on_ray.results] == [same(r) for r in local.results]
         assert len({r.sim_s for r in local.results}) > 1  # the seeds do differ
-        (tmp_path / "sweep_hooks.py").write_text(textwrap.dedent(HOOK), encoding="utf-8")
-        sys.path.insert(0, str(tmp_path))
-        try:
-            out = run_trials(p, 0, 4, jobs=2, engine="ray", init="sweep_hooks:install", hard_limit=6.0).results
-        finally:
-            sys.path.remove(str(tmp_path))
+        got = _hooked("ray", tmp_path, 6.0)
     finally:
         ray.shutdown()
-    assert [r.seed for r in out] == [0, 1, 2, 3]
-    assert out[0].failure == "harness_error" and "actor died" in out[0].detail
-    assert out[1].failure == "wall_limit" and "killed" in out[1].detail
-    assert out[2].failure == "simulation_unstable" and out[3].failure == "loop_bound_exceeded"
+    _assert_hooked(got, "actor died")
 
 
 def _without(monkeypatch, *names: str) -> None:

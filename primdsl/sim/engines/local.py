@@ -3,11 +3,13 @@ one worker, which is also the one that can open the viewer).
 
 Each worker is a process of its own (``forkserver`` where the platform has it, else
 ``spawn``; never ``fork``) that ignores Ctrl-C (the parent stops it), builds a plan per
-`TrialSpec` it is sent and runs one trial at a time. A worker whose trial runs
+`TrialSpec` it is sent and runs one trial at a time, with the next one already waiting
+in its pipe while there are more jobs than workers. A worker whose trial runs
 `hard_limit` seconds of wall time (default: the wall limit plus half of it, at least 10 s
 more) is killed: its trial is a ``wall_limit`` failure; a worker that dies (a crash in C)
-makes its trial a ``harness_error`` naming the exit code. Either way a new worker takes
-its place; a worker that cannot build its plan raises `EngineError`.
+makes its trial a ``harness_error`` naming the exit code. Either way the job waiting
+behind it runs again and a new worker takes its place; a worker that cannot build its
+plan raises `EngineError`.
 """
 from __future__ import annotations
 
@@ -29,6 +31,8 @@ _PRELOAD = ["numpy", "mujoco", "primdsl.api", "primdsl.lower", "primdsl.analysis
             "primdsl.sim.engines", "primdsl.sim.run", "primdsl.runtime.interpreter", "primdsl.sim.backend",
             "primdsl.sim.faults", "primdsl.sim.scenes.cap_kit", "primdsl.sim.scenes.towel_kit"]
 _STARTUP_LIMIT = 120.0  # s for a worker to start
+#: jobs a worker holds at once (one running, the rest waiting in its pipe)
+PIPELINE = 2
 _MAX_RESTARTS = 50
 
 
@@ -83,7 +87,8 @@ def _worker_main(conn: Connection, sys_path: tuple[str, ...], trace_dir: str | N
 
 
 class _Worker:
-    """The parent's handle on one worker process."""
+    """The parent's handle on one worker process and the jobs sent to it: the first is
+    running (since `since`), the others wait in its pipe."""
 
     def __init__(self, ctx: Any, sys_path: tuple[str, ...], trace_dir: str | None) -> None:
         self.conn, child = ctx.Pipe(duplex=True)
@@ -91,13 +96,19 @@ class _Worker:
         self.proc.start()
         child.close()
         self.ready = False
-        self.job: Job | None = None
+        self.jobs: deque[Job] = deque()
         self.since = time.monotonic()
 
     def send(self, job: Job) -> None:
-        self.job = job
-        self.since = time.monotonic()
+        if not self.jobs:
+            self.since = time.monotonic()
+        self.jobs.append(job)
         self.conn.send(job)
+
+    def finished(self) -> Job:
+        """The running job is done; the next one sent (if any) starts now."""
+        self.since = time.monotonic()
+        return self.jobs.popleft()
 
     def kill(self) -> None:
         if self.proc.is_alive():
@@ -133,6 +144,7 @@ class LocalEngine:
         self._pool: list[_Worker] = []
         self._sys_path: tuple[str, ...] = ()
         self._tdir: str | None = None
+        self.requeued = 0  # jobs that waited behind a trial whose worker died or was killed, run again
 
     def __enter__(self) -> "LocalEngine":
         return self
@@ -182,10 +194,24 @@ class LocalEngine:
                 raise EngineError(f"workers died {restarts} times; giving up")
             pool[pool.index(w)] = _Worker(self._ctx, self._sys_path, self._tdir)
 
+        def lose(w: _Worker, failure: str, detail: str) -> None:
+            """`w` is gone: its running job gets `failure`, the ones waiting behind it go
+            back to the front of the queue."""
+            nonlocal left
+            job = w.jobs.popleft()
+            todo.extendleft(reversed(w.jobs))
+            self.requeued += len(w.jobs)
+            w.jobs.clear()
+            left -= 1
+            on_result(job, lost(job.seed, failure, detail, time.monotonic() - w.since))
+
         try:
             while left:
+                # each ready worker gets a job, and a second one waiting in its pipe while
+                # there are more jobs than workers, so that it never waits for this
+                # process between trials; near the end no job waits behind another
                 for w in pool:
-                    if w.ready and w.job is None and todo:
+                    while w.ready and todo and (not w.jobs or len(w.jobs) < PIPELINE and len(todo) > len(pool)):
                         w.send(todo.popleft())
                 for conn in wait([w.conn for w in pool], timeout=0.25):
                     w = next(x for x in pool if x.conn is conn)
@@ -194,14 +220,10 @@ class LocalEngine:
                     except (EOFError, OSError):
                         w.proc.join(2)
                         code = w.proc.exitcode
-                        if w.job is None and not w.ready:
+                        if not w.jobs and not w.ready:
                             raise EngineError(f"a worker died while starting (exit code {code})")
-                        if w.job is not None:
-                            job, w.job = w.job, None
-                            left -= 1
-                            on_result(job, lost(job.seed, "harness_error",
-                                                f"the worker process died (exit code {code})",
-                                                time.monotonic() - w.since))
+                        if w.jobs:
+                            lose(w, "harness_error", f"the worker process died (exit code {code})")
                         w.kill()
                         replace(w)
                         continue
@@ -210,19 +232,16 @@ class LocalEngine:
                     if msg[0] == "ready":
                         w.ready = True
                         continue
-                    job, w.job = w.job, None
+                    job = w.finished()
                     left -= 1
                     on_result(job, msg[1])
                 now = time.monotonic()
                 for w in list(pool):
-                    if w.job is not None and now - w.since > hard(w.job):
-                        job, w.job = w.job, None
+                    if w.jobs and now - w.since > hard(w.jobs[0]):
                         w.kill()
-                        left -= 1
                         replace(w)
-                        on_result(job, lost(job.seed, "wall_limit", f"the trial ran {now - w.since:.1f} s of wall "
-                                            f"time; its worker was killed", now - w.since))
-                    elif not w.ready and w.job is None and now - w.since > _STARTUP_LIMIT:
+                        lose(w, "wall_limit", f"the trial ran {now - w.since:.1f} s of wall time; its worker was killed")
+                    elif not w.ready and not w.jobs and now - w.since > _STARTUP_LIMIT:
                         raise EngineError(f"a worker did not start within {_STARTUP_LIMIT:g} s")
         except BaseException:
             self.close(kill=True)

@@ -4,20 +4,24 @@ Without an address it starts a local Ray with `workers` CPUs; with one (``HOST:P
 a cluster's head, ``ray://HOST:10001`` for Ray Client, or ``auto``) it joins that cluster
 and uses `workers` actors of one CPU each. An actor builds a plan per `TrialSpec` (the
 task's text travels with the job; the hand is a shipped profile's name or a path that
-exists on every node) and runs one trial at a time. As on the local engine, a trial over
-its hard limit has its actor killed (``wall_limit``), an actor that dies makes its trial
-a ``harness_error``, and a new actor takes its place.
+exists on every node) and runs one trial at a time, the next one waiting in its queue
+while there are more jobs than actors. As on the local engine, a trial over its hard
+limit has its actor killed (``wall_limit``), an actor that dies makes its trial a
+``harness_error``, the job waiting behind it runs again, and a new actor takes its place.
 """
 from __future__ import annotations
 
 import socket
 import time
+from collections import deque
 from typing import Any, Sequence
 
 from . import EngineError, Job, MissingExtra, OnResult, lost
 
 _MAX_RESTARTS = 50
 _STARTUP_LIMIT = 120.0  # s for an actor to start
+#: jobs an actor holds at once (one running, the rest waiting in its queue)
+PIPELINE = 2
 
 
 def _ray() -> Any:
@@ -104,6 +108,7 @@ class RayEngine:
         self._pool: list[Any] = []
         self._starting: dict[Any, tuple[Any, float]] = {}  # ready ref -> (actor, since)
         self._ready: set[Any] = set()
+        self.requeued = 0  # jobs that waited behind a trial whose actor died or was killed, run again
 
     def __enter__(self) -> "RayEngine":
         return self
@@ -127,9 +132,10 @@ class RayEngine:
         sys_path = jobs[0].spec.sys_path
         while len(self._pool) < min(self.workers, len(jobs)):
             self._pool.append(self._actor(sys_path))
-        todo = list(reversed(jobs))
-        running: dict[Any, tuple[Any, Job, float]] = {}  # ref -> (actor, job, since)
-        idle = [a for a in self._pool if a in self._ready]
+        todo = list(reversed(jobs))  # popped from the end
+        # actor -> its (ref, job)s, the first one running
+        queued: dict[Any, deque[tuple[Any, Job]]] = {a: deque() for a in self._pool}
+        since: dict[Any, float] = {}  # actor -> when its running job started
         restarts = 0
 
         def hard(job: Job) -> float:
@@ -144,14 +150,32 @@ class RayEngine:
             if restarts > _MAX_RESTARTS:
                 raise EngineError(f"Ray actors died {restarts} times; giving up")
             self._ready.discard(actor)
-            self._pool[self._pool.index(actor)] = self._actor(sys_path)
+            new = self._actor(sys_path)
+            self._pool[self._pool.index(actor)] = new
+            queued[new] = deque()
+
+        def lose(actor: Any, failure: str, detail: str) -> None:
+            """`actor` is gone: its running job gets `failure`, the ones waiting behind it
+            go back to the queue."""
+            line = queued.pop(actor)
+            _ref, job = line.popleft()
+            todo.extend(waiting for _r, waiting in reversed(line))
+            self.requeued += len(line)
+            on_result(job, lost(job.seed, failure, detail, time.monotonic() - since.pop(actor, time.monotonic())))
 
         try:
-            while todo or running:
-                while idle and todo:
-                    actor, job = idle.pop(), todo.pop()
-                    running[actor.run.remote(job)] = (actor, job, time.monotonic())
-                done, _ = ray.wait([*running, *self._starting], num_returns=1, timeout=0.25)
+            while todo or any(queued.values()):
+                # each ready actor gets a job, and a second one waiting in its queue while
+                # there are more jobs than actors (no wait for this process between trials)
+                for actor in self._pool:
+                    line = queued[actor]
+                    while actor in self._ready and todo and (not line or len(line) < PIPELINE and len(todo) > len(self._pool)):
+                        job = todo.pop()
+                        if not line:
+                            since[actor] = time.monotonic()
+                        line.append((actor.run.remote(job), job))
+                refs = [r for line in queued.values() for r, _ in line]
+                done, _ = ray.wait([*refs, *self._starting], num_returns=1, timeout=0.25)
                 for ref in done:
                     if ref in self._starting:
                         actor, _since = self._starting.pop(ref)
@@ -160,33 +184,32 @@ class RayEngine:
                         except ray.exceptions.RayError as exc:
                             raise EngineError(f"a Ray actor did not start: {type(exc).__name__}: {exc}") from None
                         self._ready.add(actor)
-                        if actor in self._pool:
-                            idle.append(actor)
                         continue
-                    actor, job, since = running.pop(ref)
+                    actor = next((a for a, line in queued.items() if line and line[0][0] is ref), None)
+                    if actor is None:  # pragma: no cover - a ref of an actor already replaced
+                        continue
                     try:
                         msg = ray.get(ref)
                     except ray.exceptions.RayActorError as exc:
-                        on_result(job, lost(job.seed, "harness_error", f"the Ray actor died: {type(exc).__name__}",
-                                            time.monotonic() - since))
+                        lose(actor, "harness_error", f"the Ray actor died: {type(exc).__name__}")
                         replace(actor)
                         continue
                     except ray.exceptions.RayError as exc:
                         raise EngineError(f"Ray: {type(exc).__name__}: {exc}") from None
                     if msg[0] == "error":
                         raise EngineError(msg[1])
-                    idle.append(actor)
+                    _ref, job = queued[actor].popleft()
+                    since[actor] = time.monotonic()
                     on_result(job, msg[1])
                 now = time.monotonic()
-                for ref, (actor, job, since) in list(running.items()):
-                    if now - since > hard(job):
-                        del running[ref]
+                for actor, line in list(queued.items()):
+                    if line and now - since[actor] > hard(line[0][1]):
+                        elapsed = now - since[actor]
                         ray.kill(actor, no_restart=True)
+                        lose(actor, "wall_limit", f"the trial ran {elapsed:.1f} s of wall time; its actor was killed")
                         replace(actor)
-                        on_result(job, lost(job.seed, "wall_limit", f"the trial ran {now - since:.1f} s of wall time; "
-                                            "its actor was killed", now - since))
-                for ref, (actor, since) in list(self._starting.items()):
-                    if now - since > _STARTUP_LIMIT:
+                for ref, (actor, started) in list(self._starting.items()):
+                    if now - started > _STARTUP_LIMIT:
                         raise EngineError(f"no Ray actor started within {_STARTUP_LIMIT:g} s (does the cluster have "
                                           f"{self.workers} CPUs free?)")
         except BaseException:
