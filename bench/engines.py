@@ -10,7 +10,9 @@ timed, so the numbers are the steady cost per trial, not the start of a pool or 
 cells (local 1, local 2, ray 1, ray 2) one after the other, in an order rotated from
 round to round; a ratio is taken within each round and the median over the rounds is
 reported (the machine's two cores are shared: the load average is recorded each
-round). Ratios:
+round). A cell is 40 seeds by default: with 2 workers its last trial runs alone, which
+costs half a trial per cell (about 8 % of a 12-seed cell, 2-3 % of a 40-seed one); a
+user's sweep of hundreds of trials pays it once. Ratios:
 
 * ``ray_cost_ratio_1`` / ``ray_cost_ratio_2``: wall per trial on Ray over local, with 1
   and 2 workers (the bar: at most 1.1);
@@ -60,7 +62,7 @@ def _timed(eng: Any, spec: Any, seeds: list[int]) -> tuple[float, dict[int, Any]
 CELLS = [("local", 1), ("local", 2), ("ray", 1), ("ray", 2)]
 
 
-def measure(trials: int = 12, rounds: int = 6, seed: int = 100) -> dict[str, Any]:
+def measure(trials: int = 40, rounds: int = 5, seed: int = 100) -> dict[str, Any]:
     import statistics
 
     import ray
@@ -151,8 +153,8 @@ def markdown(m: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--trials", type=int, default=12, help="seeds per cell and round")
-    ap.add_argument("--rounds", type=int, default=6)
+    ap.add_argument("--trials", type=int, default=40, help="seeds per cell and round")
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--out", default=str(ROOT / "bench" / "engines.json"))
     ap.add_argument("--markdown", metavar="FILE.json", help="print the table of a saved run and stop")
     args = ap.parse_args(argv)
