@@ -174,8 +174,9 @@ class RayEngine:
                         if not line:
                             since[actor] = time.monotonic()
                         line.append((actor.run.remote(job), job))
-                refs = [r for line in queued.values() for r, _ in line]
-                done, _ = ray.wait([*refs, *self._starting], num_returns=1, timeout=0.25)
+                # the running jobs only: one waiting behind a dead actor fails first at times
+                heads = [line[0][0] for line in queued.values() if line]
+                done, _ = ray.wait([*heads, *self._starting], num_returns=1, timeout=0.25)
                 for ref in done:
                     if ref in self._starting:
                         actor, _since = self._starting.pop(ref)
@@ -185,9 +186,7 @@ class RayEngine:
                             raise EngineError(f"a Ray actor did not start: {type(exc).__name__}: {exc}") from None
                         self._ready.add(actor)
                         continue
-                    actor = next((a for a, line in queued.items() if line and line[0][0] is ref), None)
-                    if actor is None:  # pragma: no cover - a ref of an actor already replaced
-                        continue
+                    actor = next(a for a, line in queued.items() if line and line[0][0] is ref)
                     try:
                         msg = ray.get(ref)
                     except ray.exceptions.RayActorError as exc:
