@@ -1,10 +1,11 @@
-"""`record`: dataclass-compatible classes built without `exec`.
+"""`record`: primdsl's one way to declare a record class, `dataclasses.dataclass` built
+without `exec`.
 
-`dataclasses.dataclass` generates its methods with `exec`, about 1 ms a class here;
-the check path defines some sixty record classes, which alone would cost more than
-the whole check latency budget. `record` builds the same `__dataclass_fields__` (so
-`dataclasses.fields`, `replace`, `asdict` and pydantic work unchanged) and the same
-methods from closures. Keyword-only construction; frozen by default.
+`dataclasses.dataclass` generates its methods with `exec`: 0.4-0.7 ms a class here,
+and the check path defines about a hundred record classes, which would cost more than
+the whole check latency budget. `record` sets the same ``__dataclass_fields__`` (so
+`dataclasses.fields`, `replace`, `asdict` and pydantic see a dataclass) and the same
+methods from shared functions: about 20 us a class. Frozen and keyword-only by default;
 `tests/test_records.py` holds it to dataclass behaviour.
 """
 from __future__ import annotations
@@ -14,113 +15,169 @@ import inspect
 from functools import lru_cache
 from typing import Any
 
+_MISSING = dataclasses.MISSING
+_FIELD = dataclasses._FIELD  # type: ignore[attr-defined]
 
-def record(cls=None, *, frozen: bool = True, kw_only: bool = True):
-    """Decorator: like ``@dataclass(frozen=frozen, kw_only=True)``, without exec.
 
-    With ``kw_only=False`` the fields may also be passed positionally, in order.
+def record(cls=None, *, frozen: bool = True, kw_only: bool = True, slots: bool = False):
+    """Decorator: ``@dataclass(frozen=frozen, kw_only=kw_only, slots=slots)``, without exec.
+
+    With ``kw_only=False`` the fields may also be passed positionally, in order. A field
+    of ``field(init=False)`` takes its default (or factory) and cannot be passed.
     """
     if cls is None:
-        return lambda c: record(c, frozen=frozen, kw_only=kw_only)
+        return lambda c: record(c, frozen=frozen, kw_only=kw_only, slots=slots)
+    own = cls.__dict__
     ann: dict[str, Any] = {}
-    for base in reversed(cls.__mro__[1:]):
-        ann.update(getattr(base, "__dataclass_field_types__", {}))
-    ann.update(cls.__dict__.get("__annotations__", {}))
-    inherited = {}
-    for base in reversed(cls.__mro__[1:]):
-        inherited.update(getattr(base, "__dataclass_fields__", {}))
-    names = tuple(n for n in ann if not str(ann[n]).startswith(("ClassVar", "typing.ClassVar")))
+    inherited: dict[str, dataclasses.Field] = {}
+    for base in cls.__mro__[-1:0:-1]:
+        ann.update(getattr(base, "__dataclass_field_types__", ()))
+        inherited.update(getattr(base, "__dataclass_fields__", ()))
+    ann.update(own.get("__annotations__", ()))
+    fields_: dict[str, dataclasses.Field] = {}
     defaults: dict[str, Any] = {}
     factories: dict[str, Any] = {}
-    fields_: dict[str, dataclasses.Field] = {}
-    for n in names:
-        raw = cls.__dict__.get(n, inherited[n] if n in inherited else dataclasses.MISSING)
+    for n, tp in ann.items():
+        if str(tp).startswith(("ClassVar", "typing.ClassVar")):
+            continue
+        raw = own[n] if n in own else inherited[n] if n in inherited else _MISSING
         if isinstance(raw, dataclasses.Field):
-            f = dataclasses.field(default=raw.default, default_factory=raw.default_factory, compare=raw.compare, repr=raw.repr,
-                                  kw_only=kw_only, metadata=raw.metadata)
+            f = dataclasses.field(default=raw.default, default_factory=raw.default_factory, init=raw.init,
+                                  repr=raw.repr, hash=raw.hash, compare=raw.compare, metadata=raw.metadata,
+                                  kw_only=kw_only)
         else:
             f = dataclasses.field(default=raw, kw_only=kw_only)
         f.name = n
-        f.type = ann[n]
-        f._field_type = dataclasses._FIELD  # type: ignore[attr-defined]
+        f.type = tp
+        f._field_type = _FIELD  # type: ignore[attr-defined]
         fields_[n] = f
-        if f.default is not dataclasses.MISSING:
+        if f.default is not _MISSING:
             defaults[n] = f.default
-            setattr(cls, n, f.default)
-        elif f.default_factory is not dataclasses.MISSING:
+        elif f.default_factory is not _MISSING:
             factories[n] = f.default_factory
-            if n in cls.__dict__:
-                delattr(cls, n)
-    compared = tuple(n for n in names if fields_[n].compare)
-    shown = tuple(n for n in names if fields_[n].repr)
-    setter = object.__setattr__
-    name = cls.__name__
-
-    def __init__(self, *args, **kw):
-        if args:
-            if kw_only:
-                raise TypeError(f"{name}() takes keyword arguments only")
-            if len(args) > len(names):
-                raise TypeError(f"{name}() takes at most {len(names)} arguments")
-            for n, v in zip(names, args):
-                if n in kw:
-                    raise TypeError(f"{name}() got two values for '{n}'")
-                kw[n] = v
-        for n in names:
-            if n in kw:
-                setter(self, n, kw.pop(n))
-            elif n in defaults:
-                setter(self, n, defaults[n])
-            elif n in factories:
-                setter(self, n, factories[n]())
-            else:
-                raise TypeError(f"{name}() missing argument '{n}'")
-        if kw:
-            raise TypeError(f"{name}() got unexpected argument(s) {', '.join(map(repr, kw))}")
-        post = getattr(self, "__post_init__", None)
-        if post is not None:
-            post()
-
-    def __eq__(self, other):
-        if other.__class__ is not self.__class__:
-            return NotImplemented
-        for n in compared:
-            if getattr(self, n) != getattr(other, n):
-                return False
-        return True
-
-    def __repr__(self):
-        return f"{name}(" + ", ".join(f"{n}={getattr(self, n)!r}" for n in shown) + ")"
-
-    cls.__init__ = __init__
-    cls.__eq__ = __eq__
-    if "__repr__" not in cls.__dict__:
-        cls.__repr__ = __repr__
-    if frozen:
-        def __hash__(self):
-            return hash(tuple(getattr(self, n) for n in compared))
-
-        def __setattr__(self, attr, value):
-            raise dataclasses.FrozenInstanceError(f"cannot assign to field '{attr}'")
-
-        def __delattr__(self, attr):
-            raise dataclasses.FrozenInstanceError(f"cannot delete field '{attr}'")
-
-        cls.__hash__ = __hash__
-        cls.__setattr__ = __setattr__
-        cls.__delattr__ = __delattr__
+    names = tuple(fields_)
+    if slots:
+        cls = _with_slots(cls, names)
     else:
-        cls.__hash__ = None
+        for n in defaults:
+            setattr(cls, n, defaults[n])
+        for n in factories:
+            if n in own:
+                delattr(cls, n)
+    cls.__record__ = _Shape(
+        cls.__name__, names, tuple(n for n in names if fields_[n].init), defaults, factories,
+        tuple(n for n in names if fields_[n].compare), tuple(n for n in names if fields_[n].repr),
+        kw_only, hasattr(cls, "__post_init__"))
+    cls.__init__ = _init
+    cls.__eq__ = _eq
+    if "__repr__" not in own:
+        cls.__repr__ = _repr
+    if frozen:
+        cls.__hash__ = _hash
+        cls.__setattr__ = _frozen_setattr
+        cls.__delattr__ = _frozen_delattr
+        if slots:
+            cls.__getstate__ = _getstate
+            cls.__setstate__ = _setstate
+    else:
+        cls.__hash__ = None  # type: ignore[assignment]
     cls.__dataclass_fields__ = fields_
     cls.__dataclass_field_types__ = ann
-    cls.__dataclass_params__ = _params(frozen, kw_only)
+    cls.__dataclass_params__ = _params(frozen, kw_only, slots)
     cls.__match_args__ = () if kw_only else names
     return cls
 
 
+class _Shape:
+    """What the shared methods need of one record class."""
+
+    __slots__ = ("name", "names", "init", "defaults", "factories", "compared", "shown", "kw_only", "post_init")
+
+    def __init__(self, *values: Any) -> None:
+        for slot, value in zip(self.__slots__, values):
+            setattr(self, slot, value)
+
+
+_set = object.__setattr__
+
+
+def _init(self, *args, **kw):
+    shape: _Shape = type(self).__record__  # type: ignore[attr-defined]
+    if args:
+        if shape.kw_only:
+            raise TypeError(f"{shape.name}() takes keyword arguments only")
+        if len(args) > len(shape.init):
+            raise TypeError(f"{shape.name}() takes at most {len(shape.init)} arguments")
+        for n, v in zip(shape.init, args):
+            if n in kw:
+                raise TypeError(f"{shape.name}() got two values for '{n}'")
+            kw[n] = v
+    for n in shape.init:
+        if n in kw:
+            _set(self, n, kw.pop(n))
+        elif n in shape.defaults:
+            _set(self, n, shape.defaults[n])
+        elif n in shape.factories:
+            _set(self, n, shape.factories[n]())
+        else:
+            raise TypeError(f"{shape.name}() missing argument '{n}'")
+    if kw:
+        raise TypeError(f"{shape.name}() got unexpected argument(s) {', '.join(map(repr, kw))}")
+    if len(shape.init) != len(shape.names):  # fields of init=False
+        for n in shape.names:
+            if n not in shape.init:
+                _set(self, n, shape.defaults[n] if n in shape.defaults else shape.factories[n]())
+    if shape.post_init:
+        self.__post_init__()
+
+
+def _eq(self, other):
+    if other.__class__ is not self.__class__:
+        return NotImplemented
+    for n in self.__record__.compared:
+        if getattr(self, n) != getattr(other, n):
+            return False
+    return True
+
+
+def _repr(self):
+    shape = self.__record__
+    return f"{shape.name}(" + ", ".join(f"{n}={getattr(self, n)!r}" for n in shape.shown) + ")"
+
+
+def _hash(self):
+    return hash(tuple(getattr(self, n) for n in self.__record__.compared))
+
+
+def _frozen_setattr(self, attr, value):
+    raise dataclasses.FrozenInstanceError(f"cannot assign to field '{attr}'")
+
+
+def _frozen_delattr(self, attr):
+    raise dataclasses.FrozenInstanceError(f"cannot delete field '{attr}'")
+
+
+def _getstate(self):
+    return [getattr(self, n) for n in self.__record__.names]
+
+
+def _setstate(self, state):
+    for n, v in zip(self.__record__.names, state):
+        _set(self, n, v)
+
+
+def _with_slots(cls, names: tuple[str, ...]):
+    """A new class like `cls` whose instances keep `names` in slots (as dataclasses does)."""
+    body = {k: v for k, v in cls.__dict__.items() if k not in names and k not in ("__dict__", "__weakref__")}
+    body["__slots__"] = names
+    new = type(cls)(cls.__name__, cls.__bases__, body)
+    new.__qualname__ = cls.__qualname__
+    return new
+
+
 @lru_cache(maxsize=None)
-def _params(frozen: bool, kw_only: bool):
+def _params(frozen: bool, kw_only: bool, slots: bool):
     sig = inspect.signature(dataclasses._DataclassParams)  # type: ignore[attr-defined]
     values = dict(init=True, repr=True, eq=True, order=False, unsafe_hash=False, frozen=frozen,
-                  match_args=not kw_only, kw_only=kw_only, slots=False, weakref_slot=False)
+                  match_args=not kw_only, kw_only=kw_only, slots=slots, weakref_slot=False)
     return dataclasses._DataclassParams(**{k: v for k, v in values.items() if k in sig.parameters})  # type: ignore[attr-defined]

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import ClassVar
 
 import pytest
 
@@ -66,3 +67,41 @@ def test_pydantic_accepts_it_as_a_field() -> None:
         point: Point
 
     assert Holder(point={"x": 1.0}).point == Point(x=1.0)
+
+
+@record(slots=True, kw_only=False)
+class Slotted:
+    mode: str
+    force: float = 0.0
+
+
+@record(frozen=False, kw_only=False)
+class Cache:
+    name: str
+    seen: dict = dataclasses.field(default_factory=dict, init=False, repr=False)
+    limit: ClassVar[int] = 3  # a class variable, not a field
+
+
+def test_slots_as_dataclass_does() -> None:
+    import copy
+    import pickle
+
+    s = Slotted("f", force=2.0)
+    assert not hasattr(s, "__dict__") and Slotted.__slots__ == ("mode", "force")
+    assert pickle.loads(pickle.dumps(s)) == s and copy.deepcopy(s) == s
+    assert Slotted("p").force == 0.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.force = 1.0
+    with pytest.raises(AttributeError):
+        object.__setattr__(s, "other", 1)  # no room for attributes that are not fields
+
+
+def test_init_false_and_class_variables() -> None:
+    c = Cache("a")
+    assert c.seen == {} and Cache("b").seen is not c.seen
+    with pytest.raises(TypeError, match="unexpected"):
+        Cache("a", seen={})
+    with pytest.raises(TypeError, match="at most 1"):
+        Cache("a", {})
+    assert [f.name for f in dataclasses.fields(c)] == ["name", "seen"] and Cache.limit == 3
+    assert repr(c) == "Cache(name='a')"
