@@ -28,15 +28,17 @@ top gap within 2 mm on the simulated stacks (K 20 N/m, D 50 N s/m, 0.5 N referen
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Sequence
 
 import numpy as np
 
+from .records import record
+
 __all__ = ["GapResult", "detect_gaps"]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class GapResult:
     """What `detect_gaps` found, positions in the units of the input (stroke order).
 

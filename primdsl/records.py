@@ -30,9 +30,10 @@ def record(cls=None, *, frozen: bool = True, kw_only: bool = True, slots: bool =
     own = cls.__dict__
     ann: dict[str, Any] = {}
     inherited: dict[str, dataclasses.Field] = {}
-    for base in cls.__mro__[-1:0:-1]:
-        ann.update(getattr(base, "__dataclass_field_types__", ()))
-        inherited.update(getattr(base, "__dataclass_fields__", ()))
+    for base in cls.__mro__[-1:0:-1]:  # the fields of record and dataclass bases, in order
+        for n, f in getattr(base, "__dataclass_fields__", {}).items():
+            if f._field_type is _FIELD:  # type: ignore[attr-defined]
+                ann[n], inherited[n] = f.type, f
     ann.update(own.get("__annotations__", ()))
     fields_: dict[str, dataclasses.Field] = {}
     defaults: dict[str, Any] = {}
@@ -68,21 +69,18 @@ def record(cls=None, *, frozen: bool = True, kw_only: bool = True, slots: bool =
         cls.__name__, names, tuple(n for n in names if fields_[n].init), defaults, factories,
         tuple(n for n in names if fields_[n].compare), tuple(n for n in names if fields_[n].repr),
         kw_only, hasattr(cls, "__post_init__"))
-    cls.__init__ = _init
-    cls.__eq__ = _eq
-    if "__repr__" not in own:
-        cls.__repr__ = _repr
+    for name, method in (("__init__", _init), ("__eq__", _eq), ("__repr__", _repr)):
+        if name not in own:  # as dataclasses: a method the class defines stays
+            setattr(cls, name, method)
+    if own.get("__hash__") is None:  # none of the class's own (defining __eq__ sets it None)
+        cls.__hash__ = _hash if frozen else None  # type: ignore[assignment]
     if frozen:
-        cls.__hash__ = _hash
         cls.__setattr__ = _frozen_setattr
         cls.__delattr__ = _frozen_delattr
         if slots:
             cls.__getstate__ = _getstate
             cls.__setstate__ = _setstate
-    else:
-        cls.__hash__ = None  # type: ignore[assignment]
     cls.__dataclass_fields__ = fields_
-    cls.__dataclass_field_types__ = ann
     cls.__dataclass_params__ = _params(frozen, kw_only, slots)
     cls.__match_args__ = () if kw_only else names
     return cls

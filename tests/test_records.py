@@ -105,3 +105,25 @@ def test_init_false_and_class_variables() -> None:
         Cache("a", {})
     assert [f.name for f in dataclasses.fields(c)] == ["name", "seen"] and Cache.limit == 3
     assert repr(c) == "Cache(name='a')"
+
+
+@dataclasses.dataclass(frozen=True)
+class _Base:
+    a: int
+
+
+@record(kw_only=False)
+class _Derived(_Base):
+    b: int = 2
+
+    def __eq__(self, other: object) -> bool:  # the class's own method stays
+        return isinstance(other, _Derived) and self.a == other.a
+
+    def __hash__(self) -> int:
+        return hash(self.a)
+
+
+def test_fields_of_a_dataclass_base_and_own_methods() -> None:
+    d = _Derived(1)
+    assert (d.a, d.b) == (1, 2) and [f.name for f in dataclasses.fields(d)] == ["a", "b"]
+    assert d == _Derived(1, 3) and hash(d) == hash(1)

@@ -22,9 +22,9 @@ the other valid sets (`derivation.MAX_SETS` at most); the first the hand meets w
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Iterable, Mapping
 
+from primdsl.records import record
 from primdsl.analysis.model import Feasibility, FingerRequirement, HandRequirements
 from primdsl.hands.profile import SENSING_WORDS, Finger, HandProfile, ProfileError
 from primdsl.records import record
@@ -37,7 +37,7 @@ PALM = Finger(name="palm", dof=0, motion="fixed", sensing="none",
               source="the palm of the hand: a fixed surface any hand offers")
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class _Shortfall:
     """One unmet requirement in words, and what would meet it.
 

@@ -13,11 +13,11 @@ from __future__ import annotations
 import difflib
 import re
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
+from primdsl.records import record
 from primdsl.hands.profile import Arm, Finger, HandProfile, KeyPath, ProfileError, RuleViolations, format_path
 
 _HEADER = re.compile(r"^\s*(\[\[?)\s*([^\[\]]+?)\s*\]\]?\s*(#.*)?$")
@@ -172,7 +172,7 @@ def line_of(lines: dict[KeyPath, int], path: KeyPath) -> int:
     return 1
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class KeyPlace:
     """Where a key and its value are written (1-based line; 1-based columns)."""
 

@@ -27,11 +27,12 @@ import re
 import sys
 import tempfile
 import xml.parsers.expat
-from dataclasses import dataclass, field
+from dataclasses import field
 from types import SimpleNamespace
 from pathlib import Path
 from typing import IO, Any
 
+from primdsl.records import record
 from primdsl.hands.profile import Arm, Finger, HandProfile, ProfileError
 from primdsl.hands.write import dump_toml
 
@@ -51,7 +52,7 @@ _SENSORS = {  # MuJoCo sensor types (those this MuJoCo has) -> the sensing kind 
 }
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class _Outline:
     """What a plain XML pass sees: the root element, the model name and first lines of tags."""
 

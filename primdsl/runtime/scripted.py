@@ -14,16 +14,17 @@ true. Stories in TOML files override it (`load_story`, in `primdsl.runtime.story
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from functools import cached_property
 from typing import Sequence
 
+from primdsl.records import record
 from ..backend import AXES, HAND, AxisCommand, FingerInfo
 from ..lower import program as P
 from primdsl.names import AXIS_INDEX
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Reading:
     """While in `state` (visits `visits`, () = all) from `after` s on, `finger` feels `force` (N).
 
@@ -36,7 +37,7 @@ class Reading:
     visits: tuple[int, ...] = ()
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SearchProfile:
     """The normal force a finger feels along a stroke: `high` N, with Gaussian dips of
     `depth` N and width `width` m at `gaps` (task-frame stroke coordinates, m), and no
@@ -73,7 +74,7 @@ class SearchProfile:
         return 1 if self._up() else -1
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Story:
     name: str = "default"
     description: str = ""

@@ -11,9 +11,11 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import Any, Callable
+
+from ..records import record
 
 DEFAULT_FILE = Path(__file__).with_name("faults.toml")
 DEFAULT_PROFILE = "default"
@@ -26,7 +28,7 @@ class FaultError(ValueError):
     """A fault profile that does not exist or does not make sense."""
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FaultProfile:
     """What a sweep injects; every field off by default. Units SI (see faults.toml)."""
 
@@ -137,7 +139,7 @@ def get_profile(name: str | None, path: str | Path | None = None) -> FaultProfil
 
 
 # ---------------------------------------------------------------------- per trial
-@dataclass
+@record(frozen=False, kw_only=False)
 class FaultDraw:
     """One trial's faults (see the module docstring); `counts` fill in as the trial runs."""
 

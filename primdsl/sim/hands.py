@@ -22,10 +22,11 @@ This module imports neither mujoco nor numpy.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
+from primdsl.records import record
 from primdsl.hands.profile import Finger, HandProfile
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -34,7 +35,7 @@ if TYPE_CHECKING:  # pragma: no cover
 Axis = Literal["x", "y", "z"]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Mapping:
     """The answer of the hand analysis for one task and one hand.
 
@@ -57,7 +58,7 @@ class Mapping:
         return self.profile.finger(name)
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class MappedFinger:
     """A task finger as the mapped hand finger realises it (what the scene builds on)."""
 
@@ -69,7 +70,7 @@ class MappedFinger:
     radius: float | None = None  # m, the profile's fingertip radius when given
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class HandSpec:
     """Everything a scene needs to build the hand: mapped task fingers in task order,
     the profile's unused fingers, the arm's axes and the profile's friction (or None)."""

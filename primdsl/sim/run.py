@@ -14,10 +14,11 @@ import math
 import time
 import traceback
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Callable
 
+from primdsl.records import record
 from primdsl.sim.hands import HandSpec, Mapping, hand_spec, load_hand, sim_mapping
 from primdsl.sim.scenes import Mark, SceneEntry, find
 
@@ -45,7 +46,7 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
 
 
 # ---------------------------------------------------------------------- the plan
-@dataclass
+@record(frozen=False, kw_only=False)
 class Plan:
     """What `plan` found; `problem` is None exactly when trials can run."""
 
@@ -162,7 +163,7 @@ def _find_scene(p: Plan, doc: "Document", name: str, from_task: bool) -> bool:
 
 
 # ---------------------------------------------------------------------- a trial
-@dataclass
+@record(frozen=False, kw_only=False)
 class TrialResult:
     """One trial. `failure` is its class (None on success); `state`/`where` point at the
     program state (and source line) the program ended in when the program failed."""
@@ -385,7 +386,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
 
 
 # ---------------------------------------------------------------------- a sweep
-@dataclass
+@record(frozen=False, kw_only=False)
 class Summary:
     task: str
     hand: str

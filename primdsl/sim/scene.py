@@ -17,8 +17,10 @@ then per physics step `before_step(model, data)` and `after_step(model, data)`;
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Literal, Protocol
+
+from ..records import record
 
 if TYPE_CHECKING:  # pragma: no cover
     import mujoco
@@ -27,7 +29,7 @@ if TYPE_CHECKING:  # pragma: no cover
 Axis = Literal["x", "y", "z"]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SimFinger:
     """One fingertip of the simulated hand.
 
@@ -50,7 +52,7 @@ class SimFinger:
     used: bool = True  # False: a finger of the hand the task does not use; parked
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SimHand:
     name: str  # profile name
     fingers: tuple[SimFinger, ...]
@@ -58,7 +60,7 @@ class SimHand:
     palm_home: tuple[float, float, float] = (0.0, 0.0, 0.0)  # task frame, metres
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Verdict:
     """The outcome of a trial, judged from the physics (never from the controller)."""
 

@@ -17,10 +17,11 @@ import math
 import os
 import re
 import time
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
+from primdsl.records import record
 from primdsl.sim.engines import EngineError, Job, open_engine, spec_of
 from primdsl.sim.run import Plan, Summary, TrialResult, plan, wilson
 
@@ -270,7 +271,7 @@ _NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$"
 _RANGE = re.compile(r"^\s*([A-Za-z_][A-Za-z_0-9]*)\s*=\s*(.+?)\s*\.\.\s*(.+?)\s*(?::\s*(\S+))?\s*$")
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class ParamRange:
     """``NAME=LOW..HIGH[:N]``: `low` and `high` in `unit` (the unit written)."""
 
@@ -373,7 +374,7 @@ def check_ranges(task: str | Path, ranges: Sequence[ParamRange], overrides: Sequ
                 return  # the file's own errors: the plan reports them
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Point:
     """One grid point: its values (in the ranges' units) and its trials."""
 
@@ -401,7 +402,7 @@ class Point:
                 "failures": dict(sorted(fails.items(), key=lambda kv: (-kv[1], kv[0] or "")))}
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class SweepResult:
     task: str
     hand: str

@@ -11,9 +11,11 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
-from dataclasses import dataclass, field
+from dataclasses import field
 from importlib import import_module
 from typing import TYPE_CHECKING, Any, Callable, Hashable, Protocol, Sequence
+
+from ...records import record
 
 if TYPE_CHECKING:  # pragma: no cover
     from primdsl.sim.faults import FaultProfile
@@ -38,7 +40,7 @@ class MissingExtra(EngineError):
         self.extra, self.module = extra, module
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class TrialSpec:
     """Everything a worker needs to build its own plan (picklable: strings, the fault
     profile, the limits; no `Document`)."""
@@ -74,7 +76,7 @@ def spec_of(p: "Plan", faults: "FaultProfile | None" = None, *, init: str | None
     return spec
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Job:
     """One trial to run: `key` names it to the caller (e.g. ``(point, seed)``)."""
 

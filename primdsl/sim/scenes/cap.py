@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 
 import mujoco
 import numpy as np
 
+from primdsl.records import record
 from primdsl.sim.scene import SimFinger, SimHand, Verdict
 
 # --- fixed geometry (metres, kilograms) -----------------------------------------------
@@ -91,7 +92,7 @@ class CapStage(str, enum.Enum):
     FREE = "free"
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class CapParams:
     """One randomised cap. SI units; see `PARAM_BOUNDS` for the ranges sampled."""
 
@@ -121,7 +122,7 @@ def sample_cap_params(seed: int) -> CapParams:
     return CapParams(offset=(ox, oy, oz), seed=seed, **u)
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class _History:
     """What the verdict needs to know about the past (updated every physics step)."""
 

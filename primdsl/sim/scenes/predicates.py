@@ -9,9 +9,9 @@ docs/scenes.md describes the language. Lark is the only import.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
+from primdsl.records import record
 from primdsl import units as U
 from primdsl.diagnostics import did_you_mean
 
@@ -21,7 +21,7 @@ MEASURES = {"rise": U.LENGTH, "moved": U.LENGTH, "rotation": U.ANGLE, "tilt": U.
 
 
 # ---------------------------------------------------------------------- predicates
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Measure:
     fn: str  # rise, moved, rotation, position, joint
     name: str
@@ -29,41 +29,41 @@ class Measure:
     col: int = 0
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Compare:
     measure: Measure
     op: str
     value: float  # SI
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Contact:
     a: str
     b: str
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Not:
     item: Any
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class All:
     items: tuple[Any, ...]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class AnyOf:
     items: tuple[Any, ...]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Held:
     item: Any
     duration: float  # s
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Ever:
     item: Any
 

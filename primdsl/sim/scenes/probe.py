@@ -6,15 +6,15 @@ verdict is always a success; `contact_with` helps tests ask what a tip touches.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from primdsl.records import record
 from primdsl.sim.scene import Verdict
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class ProbeScene:
     """Table top at `table_z`, wall face at `wall_x` (both task frame, metres)."""
 

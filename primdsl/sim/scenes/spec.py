@@ -29,10 +29,10 @@ import math
 import re
 import tomllib
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from primdsl.records import record
 from primdsl import units as U
 from primdsl.diagnostics import Diagnostic, did_you_mean, error
 from primdsl.hands.load import key_places
@@ -51,7 +51,7 @@ COLORS = {"red": (0.8, 0.2, 0.2, 1), "green": (0.2, 0.65, 0.3, 1), "blue": (0.2,
 
 
 # ---------------------------------------------------------------------- values
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Q:
     """A value in SI, fixed (lo == hi) or a range drawn per trial."""
 
@@ -74,7 +74,7 @@ V3 = tuple[Q, Q, Q]
 ZERO3: V3 = (Q.of(0), Q.of(0), Q.of(0))
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class BodySpec:
     name: str
     shape: str
@@ -91,7 +91,7 @@ class BodySpec:
     span: Span | None = None
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class JointSpec:
     name: str
     body: str
@@ -106,7 +106,7 @@ class JointSpec:
     span: Span | None = None
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class MjcfSpec:
     file: str | None  # absolute path
     xml: str | None
@@ -117,7 +117,7 @@ class MjcfSpec:
     span: Span | None = None
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FaceSpec:
     id: str
     body: str
@@ -130,7 +130,7 @@ class FaceSpec:
         return SIDES[self.side]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FingerSpec:
     name: str
     start: V3  # fingertip centre at the start, task frame, m
@@ -140,7 +140,7 @@ class FingerSpec:
     span: Span | None = None
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class CameraSpec:
     name: str
     pos: tuple[float, float, float]  # world
@@ -148,27 +148,27 @@ class CameraSpec:
     fovy: float = 45.0  # deg (MuJoCo's unit for fovy)
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class LightSpec:
     pos: tuple[float, float, float]
     dir: tuple[float, float, float]
     diffuse: float = 0.7
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Predicate:
     text: str
     tree: Any
     span: Span | None = None
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FailureSpec:
     cls: str
     when: Predicate
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class SceneSpec:
     """A checked scene file (see docs/scenes.md); lengths m, masses kg, angles rad."""
 
@@ -737,7 +737,7 @@ def _unit(dim: U.Dim) -> str:
 
 
 # ---------------------------------------------------------------------- fitting a task
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SceneOffer:
     """What a scene offers a task: its task faces (id -> outward normal) and fingers
     (names, or just how many: None means any)."""

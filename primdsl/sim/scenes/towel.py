@@ -7,12 +7,13 @@ Each towel is a free slab and a hinged flap whose folds make the concavo-convex 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import ClassVar, Sequence
 
 import mujoco
 import numpy as np
 
+from primdsl.records import record
 from primdsl.sim.rig import RigGains
 from primdsl.sim.scene import Axis, SimFinger, SimHand, Verdict
 
@@ -48,7 +49,7 @@ RANGES = {
 }
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class TowelParams:
     """One towel stack. Lengths in m, masses in kg, stiffness in N m/rad, noise in N."""
 
@@ -96,7 +97,7 @@ def _box_inertia(mass: float, half: Sequence[float]) -> list[float]:
     return [mass / 12 * (b * b + c * c), mass / 12 * (a * a + c * c), mass / 12 * (a * a + b * b)]
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class TowelScene:
     """The towel stack on a table; implements `primdsl.sim.scene.Scene`."""
 
@@ -296,7 +297,7 @@ class TowelScene:
 
 
 # --------------------------------------------------------------------- hands
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FingerMap:
     """A task finger as a hand profile realises it."""
 
