@@ -4,7 +4,7 @@ entry point group `group` of its metadata. primdsl's extension points are regist
 this kind (see docs/architecture.md)."""
 from __future__ import annotations
 
-from typing import Generic, Iterator, TypeVar
+from typing import Any, Callable, Generic, Iterator, TypeVar
 
 T = TypeVar("T")
 
@@ -14,16 +14,26 @@ class RegistryError(LookupError):
 
 
 class Registry(Generic[T]):
-    def __init__(self, group: str, what: str, kind: type | None = None) -> None:
+    """`adapt(name, loaded, value)` makes an entry of what an entry point ``value``
+    (``module:attr``) loads to, where that is not an entry itself (a scene file's path
+    becomes a scene); `builtin(registry)` registers primdsl's own entries on the first
+    lookup, for entries that cost something to make (files to read)."""
+
+    def __init__(self, group: str, what: str, kind: type | None = None, *,
+                 adapt: Callable[[str, Any, str], T] | None = None,
+                 builtin: Callable[["Registry[T]"], None] | None = None) -> None:
         self.group = group  # entry point group, e.g. "primdsl.backends"
         self.what = what  # what an entry is, for messages ("backend")
         self.kind = kind  # the class every entry is an instance of, where there is one
+        self._adapt = adapt
+        self._builtin = builtin
         self._entries: dict[str, T] = {}
         self._origin: dict[str, str] = {}
         self._pending: dict[str, object] | None = None  # entry points not loaded yet
 
     def register(self, name: str, entry: T, *, origin: str = "primdsl", replace: bool = False) -> T:
         """Add `entry` under `name`; a second entry of one name is an error unless `replace`."""
+        self._own()
         if not replace and name in self._entries:
             raise RegistryError(f"{self.what} {name!r} is registered already (by {self._origin[name]})")
         self._entries[name] = entry
@@ -51,7 +61,13 @@ class Registry(Generic[T]):
                     f"not a {self.kind.__name__}")
         return found
 
+    def _own(self) -> None:
+        if self._builtin is not None:
+            builtin, self._builtin = self._builtin, None
+            builtin(self)
+
     def _discover(self) -> dict[str, object]:
+        self._own()
         if self._pending is None:
             from importlib.metadata import entry_points
 
@@ -60,6 +76,7 @@ class Registry(Generic[T]):
 
     def get(self, name: str) -> T:
         """The entry of `name`, loading its entry point if a package announced it."""
+        self._own()
         if name in self._entries:
             return self._entries[name]
         ep = self._discover().pop(name, None)
@@ -72,20 +89,27 @@ class Registry(Generic[T]):
             raise RegistryError(f"{self.what} {name!r} of {ep.value} cannot be loaded: "  # type: ignore[attr-defined]
                                 f"{type(exc).__name__}: {exc}") from None
         dist = getattr(getattr(ep, "dist", None), "name", None)
+        if self._adapt is not None:
+            entry = self._adapt(name, entry, ep.value)  # type: ignore[attr-defined]
         return self.register(name, entry, origin=f"{dist or ep.value} (entry point)")  # type: ignore[attr-defined]
 
     def names(self) -> list[str]:
         """Every name: registered ones in order, then those announced and not loaded yet."""
-        return [*self._entries, *sorted(self._discover())]
+        pending = self._discover()
+        return [*self._entries, *sorted(pending)]
+
+    def registered(self) -> list[T]:
+        """The entries registered or loaded so far, in order (no entry point is loaded)."""
+        self._own()
+        return list(self._entries.values())
 
     def origin(self, name: str) -> str:
         """Where an entry comes from: 'primdsl', a package's name, or a module path."""
-        if name not in self._entries:
-            self.get(name)
+        self.get(name)
         return self._origin[name]
 
     def __contains__(self, name: object) -> bool:
-        return isinstance(name, str) and (name in self._entries or name in self._discover())
+        return isinstance(name, str) and (name in self._discover() or name in self._entries)
 
     def __iter__(self) -> Iterator[str]:
         return iter(self.names())

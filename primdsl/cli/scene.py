@@ -1,6 +1,6 @@
 """`primdsl scene list|new|check`: the scenes `primdsl run` knows, a new scene file, a check.
 
-* ``list``: every scene of the registry (`primdsl.sim.scenes.entries`) with where it comes
+* ``list``: every scene of the registry (`primdsl.sim.scenes.SCENES`) with where it comes
   from (primdsl's Python scenes, the shipped scene files, other packages' entry points);
 * ``new NAME -o FILE``: a commented scene file (`TEMPLATE`: a box on a table, two fingers
   f1 and f2, faces 1-3) that runs as it is with ``tasks/pinch_lift.prim``;
@@ -110,14 +110,12 @@ def _usage(p: argparse.ArgumentParser) -> int:
 def list_scenes(args: argparse.Namespace) -> int:
     import json
 
-    from primdsl.sim.scenes import entries, resolve_plugin
+    from primdsl.sim.scenes import entries
 
     rows = []
-    for e in entries():
-        try:
-            e = resolve_plugin(e)
-        except Exception as exc:  # a broken plugin is listed, not fatal
-            rows.append({"name": e.name, "origin": e.origin, "description": f"cannot be loaded: {exc}"})
+    for name, e in entries():
+        if isinstance(e, str):  # a broken plugin is listed, not fatal
+            rows.append({"name": name, "origin": "entry point", "description": e})
             continue
         faces = ", ".join(f"{k}" for k in (e.offer.faces or {})) or "-"
         rows.append({"name": e.name, "origin": e.origin, "description": e.description, "faces": faces,

@@ -1,6 +1,6 @@
-"""Scenes for the MuJoCo backend, and the one registry `primdsl run` looks them up in.
+"""Scenes for the MuJoCo backend, and the registry `primdsl run` looks them up in.
 
-Three kinds of scene, one table (`entries`):
+Three kinds of scene, one `primdsl.registry.Registry` (`SCENES`):
 
 * *Python scenes* shipped with primdsl, whose physics needs code: `towel` (Nagata &
   Yamanobe) and `cap` (Michelman & Allen), each with a *kit* module (`towel_kit`,
@@ -22,10 +22,12 @@ tests of the rig, not a registered scene.
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
+from primdsl.records import record
+from primdsl.registry import Registry
 from primdsl.sim.scenes.spec import SceneOffer
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -40,7 +42,7 @@ DATA_DIR = Path(__file__).resolve().parent / "data"
 ENTRY_POINT_GROUP = "primdsl.scenes"
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Mark:
     """What the harness saw when the program entered a state: sim time, the program
     state, the scene's ground truth (`SceneKit.truth`) and the program's sensed values."""
@@ -93,10 +95,11 @@ class SceneFileError(Exception):
         return render_all(self.diagnostics, {self.path: self.source} if self.source is not None else {})
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SceneEntry:
     """One scene of the registry. `module` is a Python kit's module, `path` a scene file,
-    `entry_point` an entry point's ``module:attr``; `origin` says where it comes from."""
+    `entry_point` an entry point's ``module:attr`` and `target` the kit it loaded to;
+    `origin` says where it comes from."""
 
     name: str
     module: str | None = None
@@ -106,6 +109,7 @@ class SceneEntry:
     entry_point: str | None = None
     origin: str = "primdsl (Python)"
     offer: SceneOffer = SceneOffer()
+    target: Any = field(default=None, compare=False, repr=False)
 
     def kit(self) -> SceneKit:
         """The scene's kit (imports mujoco)."""
@@ -118,21 +122,48 @@ class SceneEntry:
             return got  # type: ignore[return-value]
         if self.module is not None:
             return importlib.import_module(self.module)  # type: ignore[return-value]
-        target = _load_entry_point(self.entry_point or "")
-        return target  # type: ignore[no-any-return]
+        return self.target  # type: ignore[no-any-return]
 
 
-#: the Python scenes, with what they offer a task (faces by id with outward normals)
-PYTHON_SCENES: tuple[SceneEntry, ...] = (
-    SceneEntry("childproof_bottle", "primdsl.sim.scenes.cap_kit", ("childproof_cap", "cap", "bottle"),
-               "a child-proof medicine bottle: press and turn past the lugs, unscrew, lift the top off",
-               offer=SceneOffer({"1": (0.0, -1.0, 0.0), "2": (0.0, 1.0, 0.0), "3": (0.0, 0.0, 1.0)}, None, 2)),
-    SceneEntry("towel_stack", "primdsl.sim.scenes.towel_kit", ("towel", "towels", "towel_picking"),
-               "a stack of folded towels on a table: open the top one at the back and lift it off",
-               offer=SceneOffer({"1": (0.0, 0.0, 1.0), "2": (0.0, 0.0, -1.0), "3": (-1.0, 0.0, 0.0)})),
-)
-#: for compatibility: the Python scenes
-SCENES = PYTHON_SCENES
+def _python_scenes(registry: "Registry[SceneEntry]") -> None:
+    """primdsl's own scenes: the Python ones, then the shipped scene files."""
+    for e in (
+        SceneEntry("childproof_bottle", "primdsl.sim.scenes.cap_kit", ("childproof_cap", "cap", "bottle"),
+                   "a child-proof medicine bottle: press and turn past the lugs, unscrew, lift the top off",
+                   offer=SceneOffer({"1": (0.0, -1.0, 0.0), "2": (0.0, 1.0, 0.0), "3": (0.0, 0.0, 1.0)}, None, 2)),
+        SceneEntry("towel_stack", "primdsl.sim.scenes.towel_kit", ("towel", "towels", "towel_picking"),
+                   "a stack of folded towels on a table: open the top one at the back and lift it off",
+                   offer=SceneOffer({"1": (0.0, 0.0, 1.0), "2": (0.0, 0.0, -1.0), "3": (-1.0, 0.0, 0.0)})),
+    ):
+        registry.register(e.name, e)
+    for p in sorted(DATA_DIR.glob("*.toml")):
+        try:
+            e = file_entry(p, f"primdsl (data: {p.name})")
+        except SceneFileError:  # pragma: no cover - tests/sim/scenes checks the shipped files
+            continue
+        registry.register(e.name, e, origin=f"primdsl (data: {p.name})")
+
+
+def _plugin_entry(name: str, target: Any, value: str) -> SceneEntry:
+    """The entry of what a ``primdsl.scenes`` entry point loads to: a scene file's path
+    becomes a file entry; a kit gives its description and offer (``FACES``, ``FINGERS``,
+    ``ALIASES`` attributes, optional)."""
+    origin = f"entry point {value}"
+    if isinstance(target, (str, Path)):
+        f = file_entry(target, origin)
+        return SceneEntry(name, None, f.aliases, f.description, f.path, None, f"{origin} ({target})", f.offer)
+    faces = getattr(target, "FACES", None)
+    fingers = getattr(target, "FINGERS", None)
+    offer = SceneOffer({str(k): tuple(v) for k, v in faces.items()} if faces else None,
+                       tuple(fingers) if isinstance(fingers, (list, tuple)) else None,
+                       fingers if isinstance(fingers, int) else None)
+    return SceneEntry(name, None, tuple(getattr(target, "ALIASES", ())),
+                      (getattr(target, "__doc__", "") or "").strip().split("\n")[0], None, value, origin, offer, target)
+
+
+#: every scene by name: primdsl's (registered on the first lookup) and other packages'
+SCENES: "Registry[SceneEntry]" = Registry(ENTRY_POINT_GROUP, "scene", SceneEntry, adapt=_plugin_entry,
+                                          builtin=_python_scenes)
 _kits: dict[str, Any] = {}  # data kits by file path (a file is read once per process)
 _loaded: dict[str, SceneEntry] = {}  # scene files loaded by path in this process, by name
 
@@ -158,64 +189,25 @@ def file_entry(path: str | Path, origin: str | None = None) -> SceneEntry:
     from primdsl.sim.scenes.spec import offer_of
 
     spec = load_spec(path)
-    e = SceneEntry(spec.name, None, spec.aliases, spec.description, str(Path(path).resolve()), None,
-                   origin or f"file {path}", offer_of(spec))
-    return e
+    return SceneEntry(spec.name, None, spec.aliases, spec.description, str(Path(path).resolve()), None,
+                      origin or f"file {path}", offer_of(spec))
 
 
-def _shipped() -> list[SceneEntry]:
-    out = []
-    for p in sorted(DATA_DIR.glob("*.toml")):
+def entries() -> list[tuple[str, SceneEntry | str]]:
+    """Every scene of `SCENES` by name, other packages' loaded: its entry, or for a
+    package's scene that cannot be loaded why not (one line)."""
+    out: list[tuple[str, SceneEntry | str]] = []
+    for n in SCENES.names():
         try:
-            out.append(file_entry(p, f"primdsl (data: {p.name})"))
-        except SceneFileError:  # pragma: no cover - tests/sim/scenes checks the shipped files
-            continue
-    return out
-
-
-def _plugins() -> list[SceneEntry]:
-    from importlib.metadata import entry_points
-
-    return [SceneEntry(ep.name, None, (), "", None, ep.value, f"entry point {ep.value}")
-            for ep in entry_points(group=ENTRY_POINT_GROUP)]
-
-
-def _load_entry_point(value: str) -> Any:
-    from importlib.metadata import EntryPoint
-
-    return EntryPoint("scene", value, ENTRY_POINT_GROUP).load()
-
-
-def resolve_plugin(e: SceneEntry) -> SceneEntry:
-    """An entry point's entry with what it loads to: a scene file becomes a file entry; a
-    kit gives its description and offer (``FACES``, ``FINGERS`` attributes, optional)."""
-    if e.entry_point is None:
-        return e
-    target = _load_entry_point(e.entry_point)
-    if isinstance(target, (str, Path)):
-        f = file_entry(target, e.origin)
-        return SceneEntry(e.name, None, f.aliases, f.description, f.path, None, f"{e.origin} ({target})", f.offer)
-    faces = getattr(target, "FACES", None)
-    fingers = getattr(target, "FINGERS", None)
-    offer = SceneOffer({str(k): tuple(v) for k, v in faces.items()} if faces else None,
-                       tuple(fingers) if isinstance(fingers, (list, tuple)) else None,
-                       fingers if isinstance(fingers, int) else None)
-    return SceneEntry(e.name, None, tuple(getattr(target, "ALIASES", ())), (getattr(target, "__doc__", "") or "").strip()
-                      .split("\n")[0], None, e.entry_point, e.origin, offer)
-
-
-def entries(*, plugins: bool = True) -> list[SceneEntry]:
-    """Every scene: Python scenes, shipped scene files, then other packages' (not loaded)."""
-    out = list(PYTHON_SCENES) + _shipped()
-    if plugins:
-        seen = {e.name for e in out}
-        out += [e for e in _plugins() if e.name not in seen]
+            out.append((n, SCENES.find(n)))
+        except SceneFileError as exc:  # a package's scene file with errors
+            out.append((n, f"scene {n!r}: {exc}"))
     return out
 
 
 def names() -> list[str]:
-    """Canonical scene names, in registry order."""
-    return [e.name for e in entries()]
+    """Scene names, in registry order (other packages' scenes are not loaded)."""
+    return SCENES.names()
 
 
 def is_file(name: str) -> bool:
@@ -237,9 +229,12 @@ def find(name: str, base: str | Path | None = None) -> SceneEntry | None:
         _loaded[e.name] = e
         return e
     key = name.strip().lower()
-    for e in entries():
-        if key == e.name.lower() or key in e.aliases:
-            return resolve_plugin(e)
+    for n in SCENES.names():  # a name, then an alias of a scene loaded already
+        if key == n.lower():
+            return SCENES.get(n)
+    for e in SCENES.registered():
+        if key in e.aliases:
+            return e
     if key in _loaded:
         return _loaded[key]
     return None

@@ -19,8 +19,15 @@ YASKAWA = str(ROOT / "hand_profiles" / "yaskawa_4f.toml")
 BOX = scenes.DATA_DIR / "box_pinch_lift.toml"
 
 
+@pytest.fixture
+def fresh_registry(monkeypatch):
+    """`scenes.SCENES` as a new process has it (entry points not read yet), for this test."""
+    monkeypatch.setattr(scenes, "SCENES", scenes.Registry(scenes.ENTRY_POINT_GROUP, "scene", scenes.SceneEntry,
+                                                          adapt=scenes._plugin_entry, builtin=scenes._python_scenes))
+
+
 def test_every_kind_of_scene_is_in_one_registry(capsys):
-    by_name = {e.name: e for e in scenes.entries()}
+    by_name = dict(scenes.entries())
     assert by_name["towel_stack"].module and by_name["childproof_bottle"].module
     assert by_name["box_pinch_lift"].path and by_name["box_pinch_lift"].origin.startswith("primdsl (data")
     assert scenes.find("BOX_PINCH_LIFT").name == "box_pinch_lift" == scenes.find("box").name  # an alias
@@ -30,7 +37,7 @@ def test_every_kind_of_scene_is_in_one_registry(capsys):
     assert re.search(r"^peg_in_hole +primdsl \(data: peg_in_hole.toml\)$", out, re.M)
 
 
-def test_a_users_package_adds_a_scene_through_the_entry_point_group(tmp_path, monkeypatch, capsys):
+def test_a_users_package_adds_a_scene_through_the_entry_point_group(tmp_path, monkeypatch, capsys, fresh_registry):
     (tmp_path / "my_scene.toml").write_text(BOX.read_text(encoding="utf-8").replace(
         'name = "box_pinch_lift"', 'name = "my_box"'), encoding="utf-8")
     (tmp_path / "my_scenes.py").write_text(
@@ -48,6 +55,24 @@ def test_a_users_package_adds_a_scene_through_the_entry_point_group(tmp_path, mo
     assert p.problem is None, p.message
     assert main(["scene", "list"]) == 0
     assert re.search(r"^my_box +entry point my_scenes:SCENE", capsys.readouterr().out, re.M)
+
+
+def test_the_registry_reads_its_scene_files_once_and_lists_a_broken_plugin(tmp_path, monkeypatch, capsys,
+                                                                          fresh_registry):
+    dist = tmp_path / "bad_scenes-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: bad-scenes\nVersion: 1.0\n", encoding="utf-8")
+    (dist / "entry_points.txt").write_text("[primdsl.scenes]\nbroken = no_such_module:SCENE\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    read = []
+    real = scenes.load_spec
+    monkeypatch.setattr(scenes, "load_spec", lambda p: read.append(p) or real(p))
+    assert main(["scene", "list"]) == 0 and main(["scene", "list"]) == 0
+    assert len(read) == len(list(scenes.DATA_DIR.glob("*.toml")))  # on the first listing only
+    out = capsys.readouterr().out
+    assert re.search(r"^broken +entry point\n +scene 'broken' of no_such_module:SCENE cannot be loaded: "
+                     r"ModuleNotFoundError", out, re.M)
+    assert scenes.find("towel").name == "towel_stack" and scenes.find("broken") is None
 
 
 def test_a_task_names_its_scene_file_relative_to_itself(tmp_path):
