@@ -4,17 +4,20 @@ One module per command in this package, each with `HELP`, `configure(parser)` (i
 arguments, and `func` to run) and the function that runs it; `COMMANDS` lists them. A
 user's package adds a command through the entry point group ``primdsl.commands`` (a module
 or object with the same `HELP` and `configure`). Only the command being run is imported,
-so `primdsl check` pays for no other. Exit codes: `primdsl.cli.common`.
+so `primdsl check` pays for no other. Exit codes: `primdsl.cli.common`. `console` is the
+`primdsl` program: `main`, and for a command of `BOUNDED` the process ends without
+tearing the interpreter down.
 """
 from __future__ import annotations
 
+import gc
 import os
 import sys
 from typing import Sequence
 
 from .common import EXIT_ERRORS, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, Parser
 
-__all__ = ["COMMANDS", "main", "build_parser", "EXIT_OK", "EXIT_ERRORS", "EXIT_USAGE", "EXIT_INTERNAL",
+__all__ = ["COMMANDS", "BOUNDED", "main", "console", "build_parser", "EXIT_OK", "EXIT_ERRORS", "EXIT_USAGE", "EXIT_INTERNAL",
            "EXIT_INTERRUPTED"]
 
 #: command -> (module, one-line help); the help is here so that `primdsl --help` imports nothing
@@ -34,6 +37,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "scene": ("primdsl.cli.scene", "the scenes of `primdsl run`: list them, write a new scene file, check one"),
     "lsp": ("primdsl.cli.lsp", "serve the Language Server Protocol over stdio, for editors (needs primdsl[lsp])"),
 }
+
+#: commands whose work and memory the input bounds: they run without the cyclic garbage
+#: collector (reference counting frees what they drop), and `console` ends their process
+#: at once; 25-30 ms of a `primdsl check` of some 100 ms were the collector and the teardown
+BOUNDED = frozenset({"check", "fmt", "compile", "schema", "report", "graph"})
 
 
 def _plugins() -> dict[str, object]:
@@ -87,7 +95,32 @@ def _version() -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; its exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    if _command_word(argv) not in BOUNDED or not gc.isenabled():
+        return _main(argv)
+    gc.disable()
+    try:
+        return _main(argv)
+    finally:
+        gc.enable()
+
+
+def console() -> None:
+    """The `primdsl` program: `main`; a command of `BOUNDED` flushes its output and ends
+    the process at once (it holds nothing that an exit handler or a finalizer must close)."""
+    status = main()
+    if _command_word(sys.argv[1:]) in BOUNDED:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (BrokenPipeError, ValueError):  # a reader that went away, a closed stream
+            pass
+        os._exit(status)
+    sys.exit(status)
+
+
+def _main(argv: list[str]) -> int:
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
@@ -112,4 +145,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()
