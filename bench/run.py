@@ -6,7 +6,8 @@
 Measures, each as a ratio of two timings taken in this run on this machine:
 
 * ``check_latency_ratio``: wall of ``primdsl check tasks/towel_picking.prim`` (a new
-  process) over the wall of ``python -c "import lark, pydantic"`` (medians);
+  process) over the wall of ``python -c "import lark, pydantic"`` (medians of interleaved
+  runs; beside it every pair's own ratio (min, median, max) and the load average around it);
 * ``frontend_ratio``: the front end in-process (``api.loads``: parse, IR, imports, every
   check, the lowering's checks) over a bare Lark LALR parse (the same grammar and line
   continuation, no positions, no IR) of the same corpus, ``tasks/*.prim`` (best of rounds);
@@ -96,9 +97,13 @@ def check_latency(reps: int) -> dict[str, Any]:
     check += ["check", "tasks/towel_picking.prim"]
     base = [sys.executable, "-c", "import lark, pydantic"]
     _walls([check, base], 1)  # warm the file cache and the bytecode caches
+    load0 = _load()
     wc, wb = _walls([check, base], reps)
     c, b = statistics.median(wc), statistics.median(wb)
-    return {"check_s": round(c, 4), "import_lark_pydantic_s": round(b, 4), "ratio": round(c / b, 3), "reps": reps}
+    pairs = sorted(x / y for x, y in zip(wc, wb))  # each interleaved pair's own ratio
+    return {"check_s": round(c, 4), "import_lark_pydantic_s": round(b, 4), "ratio": round(c / b, 3), "reps": reps,
+            "pair_ratios": [round(pairs[0], 3), round(statistics.median(pairs), 3), round(pairs[-1], 3)],
+            "load": [load0, _load()]}
 
 
 def frontend(rounds: int) -> dict[str, Any]:
