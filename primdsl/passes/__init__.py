@@ -1,7 +1,8 @@
 """The check passes, in order. Each reads the scope and adds diagnostics; none raises.
 
-RULES runs after `scope.build_scope`; `graph` is skipped for action states given on
-the command line (`primdsl check --state ...`), which have no transitions.
+`check_task` builds the scope (`scope.build_scope`), then runs `notation`, `bodies`
+(with the `exprs.Typer` of names and units) and `graph`; `graph` is skipped for action
+states given on the command line (`primdsl check --state ...`), which have no transitions.
 """
 from __future__ import annotations
 

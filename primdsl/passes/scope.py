@@ -3,7 +3,7 @@
 After `build_scope` runs, `Scope` knows every finger, face, parameter, primitive
 (built-in, imported, declared), state, failure, step and sensed value by name, and has
 reported duplicates (D001) and malformed primitive declarations (V0xx). Nothing here
-looks inside expressions; `names` and `units` do that.
+looks inside expressions; `exprs.Typer` does that.
 """
 from __future__ import annotations
 
