@@ -13,9 +13,9 @@ real hand") is the full reference.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Literal, Protocol, Sequence, runtime_checkable
 
+from .records import record
 from .names import AXES, HAND, Axis
 
 Mode = Literal["p", "f", "i"]
@@ -34,7 +34,7 @@ def ramp(start: float, rate: float, times: float, goal: float | None) -> float:
     return x
 
 
-@dataclass(frozen=True, slots=True)
+@record(kw_only=False, slots=True)
 class AxisCommand:
     """The setpoint of one finger axis for the coming control periods.
 
@@ -76,7 +76,7 @@ class AxisCommand:
         return x
 
 
-@dataclass(frozen=True, slots=True)
+@record(kw_only=False, slots=True)
 class FingerInfo:
     """A finger as the backend offers it, under the task's name for it."""
 

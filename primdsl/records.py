@@ -89,11 +89,13 @@ def record(cls=None, *, frozen: bool = True, kw_only: bool = True, slots: bool =
 class _Shape:
     """What the shared methods need of one record class."""
 
-    __slots__ = ("name", "names", "init", "defaults", "factories", "compared", "shown", "kw_only", "post_init")
+    __slots__ = ("name", "names", "init", "defaults", "factories", "compared", "shown", "kw_only", "post_init",
+                 "plain")
 
     def __init__(self, *values: Any) -> None:
         for slot, value in zip(self.__slots__, values):
             setattr(self, slot, value)
+        self.plain = self.init == self.names and not self.factories  # __init__'s fast path serves
 
 
 _set = object.__setattr__
@@ -110,6 +112,22 @@ def _init(self, *args, **kw):
             if n in kw:
                 raise TypeError(f"{shape.name}() got two values for '{n}'")
             kw[n] = v
+    values = {**shape.defaults, **kw}
+    if shape.plain and len(values) == len(shape.names):  # every field given or defaulted, none unknown
+        try:
+            for n in shape.names:
+                _set(self, n, values[n])
+        except KeyError:
+            pass
+        else:
+            if shape.post_init:
+                self.__post_init__()
+            return
+    _init_slowly(self, shape, kw)
+
+
+def _init_slowly(self, shape: "_Shape", kw: dict) -> None:
+    """`_init` where a factory makes a value, a field is not given, or one is unknown."""
     for n in shape.init:
         if n in kw:
             _set(self, n, kw.pop(n))
@@ -121,10 +139,9 @@ def _init(self, *args, **kw):
             raise TypeError(f"{shape.name}() missing argument '{n}'")
     if kw:
         raise TypeError(f"{shape.name}() got unexpected argument(s) {', '.join(map(repr, kw))}")
-    if len(shape.init) != len(shape.names):  # fields of init=False
-        for n in shape.names:
-            if n not in shape.init:
-                _set(self, n, shape.defaults[n] if n in shape.defaults else shape.factories[n]())
+    for n in shape.names:
+        if n not in shape.init:  # a field of init=False
+            _set(self, n, shape.defaults[n] if n in shape.defaults else shape.factories[n]())
     if shape.post_init:
         self.__post_init__()
 

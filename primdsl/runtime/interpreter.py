@@ -24,9 +24,10 @@ from __future__ import annotations
 import math
 import operator
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Callable
 
+from ..records import record
 from ..backend import AXES, HAND, AxisCommand, Backend, BackendFault, ramp
 from ..lower import program as P
 from ..names import AXIS_INDEX
@@ -37,7 +38,7 @@ CONTACT_FORCE = 0.1  # N: contact(f) is true above this force magnitude
 DEFAULT_TIMEOUT = 10.0  # s, for a state with no trajectory and no timeout of its own
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Transition:
     time: float
     source: str
@@ -45,7 +46,7 @@ class Transition:
     reason: str  # 'done', 'watch', 'timeout', 'exit', 'bound'
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class RunResult:
     """What happened: the verdict of the program (reached its goal or a failure state)."""
 

@@ -31,11 +31,11 @@ Fingers with ``used=False`` are built like the others (the backend parks them at
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from primdsl.records import record
 from primdsl.sim.scene import SimFinger, SimHand
 from primdsl.names import AXIS_INDEX
 
@@ -47,7 +47,7 @@ _CAPSULE_QUAT = {  # rotate the capsule's local z onto the tip axis
 }
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class RigGains:
     """Physical constants of the rig and the gains of its position (p) mode.
 
@@ -72,7 +72,7 @@ class RigGains:
     default_tip_force_limit: float = 40.0  # N, when SimFinger.max_force is None
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class Channel:
     """One actuated slide joint: an arm axis (`finger` is None) or a finger axis."""
 
@@ -86,7 +86,7 @@ class Channel:
     tendon: bool = False
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class RigLayout:
     """Names of what `add_rig` built, in the order the controller relies on."""
 

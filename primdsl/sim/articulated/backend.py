@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 import mujoco
 import numpy as np
 
+from primdsl.records import record
 from primdsl.backend import AXES, HAND, AxisCommand, FingerInfo
 from primdsl.sim.backend import _F, MujocoBackend, TraceHook
 from primdsl.sim.rig import RigGains
@@ -29,7 +29,7 @@ from primdsl.sim.scene import Scene, SimHand
 from .model import PREFIX, ArticulatedLayout, build_articulated
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class ArticulatedGains:
     """One gain set for every shipped task, at 1 ms and 2 ms control periods."""
 

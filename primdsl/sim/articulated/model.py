@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from primdsl.records import record
 from primdsl.sim.rig import AXIS_INDEX, Channel, RigGains, RigLayout, _contact_sensor, _slide
 from primdsl.sim.scene import SimHand
 
@@ -41,7 +42,7 @@ PAD_CENTRE = False
 _UNIT = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class FingerModel:
     """A mapped finger in the built model."""
 
@@ -57,7 +58,7 @@ class FingerModel:
     pad_axis: str | None = None  # a pad finger: the task axis its tip's axis lies along
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class ArticulatedLayout(RigLayout):
     """`RigLayout` plus what the articulated controller needs."""
 
@@ -203,7 +204,7 @@ def _collision_geoms(child: mujoco.MjModel, body: int) -> list[int]:
             and (child.geom_contype[g] or child.geom_conaffinity[g])]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class _ModelFinger:
     name: str
     joints: tuple[int, ...]  # child joint ids
