@@ -98,8 +98,8 @@ class SceneFileError(Exception):
 @record(kw_only=False)
 class SceneEntry:
     """One scene of the registry. `module` is a Python kit's module, `path` a scene file,
-    `entry_point` an entry point's ``module:attr`` and `target` the kit it loaded to;
-    `origin` says where it comes from."""
+    `entry_point` an entry point's ``module:attr`` (a kit's); `origin` says where it
+    comes from."""
 
     name: str
     module: str | None = None
@@ -109,7 +109,6 @@ class SceneEntry:
     entry_point: str | None = None
     origin: str = "primdsl (Python)"
     offer: SceneOffer = SceneOffer()
-    target: Any = field(default=None, compare=False, repr=False)
 
     def kit(self) -> SceneKit:
         """The scene's kit (imports mujoco)."""
@@ -122,7 +121,9 @@ class SceneEntry:
             return got  # type: ignore[return-value]
         if self.module is not None:
             return importlib.import_module(self.module)  # type: ignore[return-value]
-        return self.target  # type: ignore[no-any-return]
+        from importlib.metadata import EntryPoint  # (an entry can travel to a worker process: no kit in it)
+
+        return EntryPoint(self.name, self.entry_point or "", ENTRY_POINT_GROUP).load()
 
 
 def _python_scenes(registry: "Registry[SceneEntry]") -> None:
@@ -158,7 +159,7 @@ def _plugin_entry(name: str, target: Any, value: str) -> SceneEntry:
                        tuple(fingers) if isinstance(fingers, (list, tuple)) else None,
                        fingers if isinstance(fingers, int) else None)
     return SceneEntry(name, None, tuple(getattr(target, "ALIASES", ())),
-                      (getattr(target, "__doc__", "") or "").strip().split("\n")[0], None, value, origin, offer, target)
+                      (getattr(target, "__doc__", "") or "").strip().split("\n")[0], None, value, origin, offer)
 
 
 #: every scene by name: primdsl's (registered on the first lookup) and other packages'

@@ -144,3 +144,19 @@ def test_the_readme_tutorial_task_is_tasks_sheet_prim():
     assert block == shipped
     assert "scene sheet_on_table" in block
     assert "primdsl run sheet.prim --hand fig6_minimal" in readme
+
+
+def test_a_kit_from_an_entry_point_gives_its_offer_and_aliases_and_travels(tmp_path, monkeypatch, fresh_registry):
+    import pickle
+
+    (tmp_path / "kit_scene.py").write_text('"""a kit for a test"""\nNAME = "kitty"\nFACES = {1: (0, 0, 1)}\n'
+                                           'FINGERS = ["f1"]\nALIASES = ("kit_alias",)\n', encoding="utf-8")
+    dist = tmp_path / "kit_scene-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: kit-scene\nVersion: 1.0\n", encoding="utf-8")
+    (dist / "entry_points.txt").write_text("[primdsl.scenes]\nkitty = kit_scene\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert scenes.find("kit_alias") is None  # an alias is known once its scene is loaded
+    e = scenes.find("KITTY")
+    assert e.description == "a kit for a test" and e.offer.faces == {"1": (0, 0, 1)} and e.offer.fingers == ("f1",)
+    assert scenes.find("kit_alias") == e and pickle.loads(pickle.dumps(e)).kit().NAME == "kitty"
