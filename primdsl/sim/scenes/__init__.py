@@ -1,23 +1,11 @@
-"""Scenes for the MuJoCo backend, and the registry `primdsl run` looks them up in.
+"""Scenes for the MuJoCo backend, and `SCENES`, the registry `primdsl run` finds them in.
 
-Three kinds of scene, one `primdsl.registry.Registry` (`SCENES`):
-
-* *Python scenes* shipped with primdsl, whose physics needs code: `towel` (Nagata &
-  Yamanobe) and `cap` (Michelman & Allen), each with a *kit* module (`towel_kit`,
-  `cap_kit`: the functions of `SceneKit`);
-* *data scenes*: a scene file (TOML, with MJCF where geometry needs it; `spec` reads and
-  checks it, `data` builds it in MuJoCo); the shipped ones live in ``scenes/data/``;
-* scenes of other packages, through the entry point group ``primdsl.scenes``: the entry
-  point's name is the scene's name and it loads to a scene file's path (a `str` or
-  `Path`), or to a kit (a module or object with the attributes of `SceneKit`).
-
-A task file names its scene (``scene childproof_bottle``, or ``scene "box.toml"``: a file
-relative to the task file); ``--scene NAME|FILE`` overrides it. `find` takes a name, an
-alias (case-blind) or a file. Each entry says what the scene offers a task (`SceneOffer`:
-its task faces with their normals and its fingers), and `plan` refuses a task that does
-not fit before any trial. Looking a scene up imports nothing heavy: mujoco comes with
-`SceneEntry.kit()`, when a trial is about to run. `probe` is a table and a wall for
-tests of the rig, not a registered scene.
+Three kinds of scene in one `primdsl.registry.Registry`: the Python scenes (`towel_kit`,
+`cap_kit`: the functions of `SceneKit`), the scene files shipped in ``scenes/data/``
+(`spec` reads them, `data` builds them), and other packages' through the entry point group
+``primdsl.scenes`` (a scene file's path, or a kit). `find` takes a name, an alias or a
+file; each entry's `SceneOffer` lets `plan` refuse a task that does not fit before any
+trial. Nothing here imports mujoco: `SceneEntry.kit()` does. docs/scenes.md has the rest.
 """
 from __future__ import annotations
 
