@@ -189,8 +189,8 @@ def entries() -> list[tuple[str, SceneEntry | str]]:
     for n in SCENES.names():
         try:
             out.append((n, SCENES.find(n)))
-        except SceneFileError as exc:  # a package's scene file with errors
-            out.append((n, f"scene {n!r}: {exc}"))
+        except Exception as exc:  # a package's scene file with errors, a kit that is not one
+            out.append((n, f"scene {n!r} cannot be loaded: {type(exc).__name__}: {exc}"))
     return out
 
 
