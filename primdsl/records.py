@@ -34,7 +34,7 @@ def record(cls=None, *, frozen: bool = True, kw_only: bool = True, slots: bool =
         for n, f in getattr(base, "__dataclass_fields__", {}).items():
             if f._field_type is _FIELD:  # type: ignore[attr-defined]
                 ann[n], inherited[n] = f.type, f
-    ann.update(own.get("__annotations__", ()))
+    ann.update(inspect.get_annotations(cls))  # its own, as written (strings under postponed annotations)
     fields_: dict[str, dataclasses.Field] = {}
     defaults: dict[str, Any] = {}
     factories: dict[str, Any] = {}
