@@ -17,8 +17,8 @@ from typing import Sequence
 
 from .common import EXIT_ERRORS, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, Parser
 
-__all__ = ["COMMANDS", "BOUNDED", "main", "console", "build_parser", "EXIT_OK", "EXIT_ERRORS", "EXIT_USAGE", "EXIT_INTERNAL",
-           "EXIT_INTERRUPTED"]
+__all__ = ["COMMANDS", "BOUNDED", "main", "console", "build_parser", "EXIT_OK", "EXIT_ERRORS", "EXIT_USAGE",
+           "EXIT_INTERNAL", "EXIT_INTERRUPTED"]
 
 #: command -> (module, one-line help); the help is here so that `primdsl --help` imports nothing
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -40,7 +40,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 #: commands whose work and memory the input bounds: they run without the cyclic garbage
 #: collector (reference counting frees what they drop), and `console` ends their process
-#: at once; 25-30 ms of a `primdsl check` of some 100 ms were the collector and the teardown
+#: at once (the collector and the teardown were some 25 ms of a 100 ms `primdsl check`)
 BOUNDED = frozenset({"check", "fmt", "compile", "schema", "report", "graph"})
 
 
