@@ -34,7 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from primdsl.sim.render import RenderError, prepare_gl  # noqa: E402
+from primdsl.sim.pictures import RenderError, prepare_gl  # noqa: E402
 
 try:  # offscreen OpenGL for the pictures, chosen before mujoco is imported
     prepare_gl()
@@ -79,7 +79,7 @@ def overhead(scene: str, seeds: list[int]) -> dict[str, Any]:
 
 def frames(scene: str, reps: int = 3) -> dict[str, Any]:
     """Trial 0 bare, with stills, with video (interleaved, best of `reps`)."""
-    from primdsl.sim.render import Capture
+    from primdsl.sim.pictures import Capture
 
     task, hand = CELLS[scene]
     p = plan(task, ROOT / "hand_profiles" / f"{hand}.toml")

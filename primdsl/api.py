@@ -402,7 +402,7 @@ class DryRun:
     entered: list[str]
 
     def text(self) -> str:
-        from .lower.render import table
+        from .lower.printer import table
 
         r = self.result
         lines = [f"dry run of {self.program.task} with story '{self.story.name}'" + (f": {self.story.description}" if self.story.description else ""), ""]
@@ -424,7 +424,7 @@ class DryRun:
         lines += ["", f"{outcome} after {r.time:.3f} s, {len(r.transitions)} transitions" + (f": {r.message}" if r.message else "")]
         if r.values:
             from . import units as U
-            from .lower.render import value, value_dims
+            from .lower.printer import value, value_dims
 
             dims = value_dims(self.program)
             lines.append("sensed: " + ", ".join(f"{k} = {value(v, dims.get(k, U.NONE))}" for k, v in r.values.items()))
@@ -439,7 +439,7 @@ def _touches(story, state, program) -> str:
     parts = []
     for r in story.readings:
         if r.state == state.name and any(abs(x) > 0 for x in r.force):
-            from .lower.render import number
+            from .lower.printer import number
 
             parts.append(f"{r.finger} feels ({', '.join(number(x, 6) for x in r.force)}) N")
     for s in story.searches:

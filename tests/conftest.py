@@ -14,7 +14,7 @@ UPDATE = bool(os.environ.get("PRIMDSL_UPDATE_GOLDEN"))
 
 # offscreen OpenGL for the tests of stills and video: chosen before anything imports mujoco
 try:
-    from primdsl.sim.render import RenderError, prepare_gl
+    from primdsl.sim.pictures import RenderError, prepare_gl
 
     prepare_gl()
 except RenderError:  # no EGL or OSMesa here: those tests skip

@@ -32,7 +32,7 @@ _WHERE = {
     "report": "reports", "Report": "reports",
     "task_graph": "state_graph",
     # shared pieces from the layers below, re-exported
-    "Graph": "primdsl.graphs.model", "Node": "primdsl.graphs.model", "Edge": "primdsl.graphs.model",
+    "Graph": "primdsl.graphs.structure", "Node": "primdsl.graphs.structure", "Edge": "primdsl.graphs.structure",
     "to_dot": "primdsl.graphs.text", "to_mermaid": "primdsl.graphs.text", "to_svg": "primdsl.graphs.svg",
     "choose_alternative": "primdsl.passes.choice",
     "Reason": "model", "FingerRequirement": "model", "HandRequirements": "model", "Feasibility": "model",
@@ -45,7 +45,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .derivation import derive, fixed_sets, requirements
     from .matching import HandMapping, feasibility, feasibility_all, hand_mapping, resolve_hand
     from ..graphs import Edge, Graph, Node, to_dot, to_mermaid, to_svg
-    from .model import Feasibility, FingerRequirement, HandRequirements, Reason
+    from .results import Feasibility, FingerRequirement, HandRequirements, Reason
     from .reports import Report, report
     from .state_graph import task_graph
     from .table import Row, TableOne, Use, constraint_states, table_one

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from itertools import combinations
 
-from .model import FingerRequirement, HandRequirements, Reason
+from .results import FingerRequirement, HandRequirements, Reason
 from .table import TableOne, Use, table_one
 
 LEVELS = ("none", "line", "plane", "space")

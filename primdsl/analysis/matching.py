@@ -25,7 +25,7 @@ from __future__ import annotations
 from typing import Iterable, Mapping
 
 from primdsl.records import record
-from primdsl.analysis.model import Feasibility, FingerRequirement, HandRequirements
+from primdsl.analysis.results import Feasibility, FingerRequirement, HandRequirements
 from primdsl.hands.profile import SENSING_WORDS, Finger, HandProfile, ProfileError
 from primdsl.records import record
 

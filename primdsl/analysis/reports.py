@@ -16,8 +16,8 @@ import json
 from typing import Iterable, Mapping
 
 from ..records import record
-from ..graphs.model import Graph
-from .model import Feasibility, HandRequirements
+from ..graphs.structure import Graph
+from .results import Feasibility, HandRequirements
 from .table import TableOne
 from .wording import finger_dict, reason_dict, summary
 

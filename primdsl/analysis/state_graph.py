@@ -6,7 +6,7 @@ into failures, loop bounds. Edges between the same two nodes of the same kind ar
 from __future__ import annotations
 
 from .. import ir
-from ..graphs.model import START, TIMEOUT, Edge, Graph, Node, merge_edges
+from ..graphs.structure import START, TIMEOUT, Edge, Graph, Node, merge_edges
 
 # ------------------------------------------------------------------ the task's action-state graph
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Iterable
 
-from .model import Feasibility, FingerRequirement, Reason
+from .results import Feasibility, FingerRequirement, Reason
 
 if TYPE_CHECKING:  # pragma: no cover
     from .reports import Report

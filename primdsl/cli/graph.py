@@ -26,7 +26,7 @@ def _task_graph(doc):
 
 def _program_graph(doc):
     from primdsl import api
-    from primdsl.lower.render import program_graph
+    from primdsl.lower.printer import program_graph
 
     program, _ = api.lower_document(doc)
     return program_graph(program)

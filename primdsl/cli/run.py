@@ -170,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
         bar.advance(r.success)
 
     if capture is not None:
-        from primdsl.sim.render import RenderError, check_gl
+        from primdsl.sim.pictures import RenderError, check_gl
 
         try:
             check_gl()
@@ -245,7 +245,7 @@ def _capture(args: argparse.Namespace) -> tuple[Any, int]:
         return None, EXIT_OK
     from pathlib import Path
 
-    from primdsl.sim.render import Capture, RenderError, prepare_gl, video_available
+    from primdsl.sim.pictures import Capture, RenderError, prepare_gl, video_available
 
     try:
         w, h = (int(v) for v in args.size.lower().split("x"))

@@ -30,7 +30,7 @@ import subprocess
 import textwrap
 from xml.sax.saxutils import escape
 
-from .model import Edge, Graph, Node, edge_text, failures_per_source
+from .structure import Edge, Graph, Node, edge_text, failures_per_source
 
 CHAR = 7.2  # px per character at 12 px monospace (DejaVu Sans Mono: 0.602 em)
 SMALL = 6.0  # px per character at 10 px monospace

@@ -1,7 +1,7 @@
 """DOT and Mermaid text of a `Graph`; every label is quoted, so any text is safe in them."""
 from __future__ import annotations
 
-from .model import Graph, edge_text
+from .structure import Graph, edge_text
 
 
 # ------------------------------------------------------------------ DOT

@@ -1,14 +1,15 @@
 """The check passes, in order. Each reads the scope and adds diagnostics; none raises.
 
 `check_task` builds the scope (`scope.build_scope`), then runs `notation`, `bodies`
-(with the `exprs.Typer` of names and units) and `graph`; `graph` is skipped for action
-states given on the command line (`primdsl check --state ...`), which have no transitions.
+(with the `exprs.Typer` of names and units) and `flow` (the state graph); `flow` is
+skipped for action states given on the command line (`primdsl check --state ...`), which
+have no transitions.
 """
 from __future__ import annotations
 
 from .. import ir
 from ..diagnostics import Diagnostic, Sink, sort_key
-from . import bodies, graph, notation
+from . import bodies, flow, notation
 from .exprs import Typer
 from .scope import Scope, build_scope
 
@@ -27,7 +28,7 @@ def check_task(task: ir.Task, libraries: tuple[ir.Task, ...] = (), *, whole_task
     notation.run(scope, sink)
     bodies.run(scope, sink, typer)
     if whole_task:
-        graph.run(scope, sink)
+        flow.run(scope, sink)
     return scope, sorted(_dedupe(sink.items), key=sort_key)
 
 

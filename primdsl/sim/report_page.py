@@ -9,7 +9,7 @@ trial's trace as a plot (fingertip forces over time, the program states as bands
 
 Figures need matplotlib (the ``[plot]`` extra); without it the page says so in their
 place and is written all the same. Stills: with ``--stills`` the run captures its first
-trial (`primdsl.sim.render.Capture`: a still per state entered and one at the verdict,
+trial (`primdsl.sim.pictures.Capture`: a still per state entered and one at the verdict,
 listed in `Summary.frames`); the page shows them under the trace, and a failure example
 that is that trial shows its verdict still. Any other trial's still is the first image
 (PNG, JPEG) in the stills folder whose name holds its seed as a number of its own

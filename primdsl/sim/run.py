@@ -324,7 +324,7 @@ def run_trial(p: Plan, seed: int, *, wall_limit: float = WALL_LIMIT, max_time: f
             be = wrap(be, fd)  # the program senses (and slips) through the faults
         rec = _Recorder(k, scene, be, list(p.program.fingers), record)
         on_tick: Callable[[Any], None] = rec
-        if capture is not None:  # pictures of this trial (primdsl.sim.render.Capture)
+        if capture is not None:  # pictures of this trial (primdsl.sim.pictures.Capture)
             capture.attach(be)
             on_tick = _both(rec, capture.tick)
         result = run_program(p.program, be, on_tick=on_tick, wall_limit=wall_limit, max_time=max_time)

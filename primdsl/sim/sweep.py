@@ -146,7 +146,7 @@ def run_trials(p: Plan, seed: int = 0, trials: int = 1, *, on_trial: Callable[[i
     workers, in seed order. `record`: 'none', 'first' (the per tick series of the first
     trial run, for plots) or 'all'. `on_trial(i, result)` as trials finish (any order).
     `out`/`resume`: the journal (module docstring). `capture` (a
-    `primdsl.sim.render.Capture`) takes pictures of the first trial run, in this process.
+    `primdsl.sim.pictures.Capture`) takes pictures of the first trial run, in this process.
     `limits`: ``wall_limit``, ``max_time``, ``control_period`` of `run_trial`."""
     if p.problem is not None or p.scene is None or p.program is None:
         raise ValueError(f"the plan cannot run: {p.message}")

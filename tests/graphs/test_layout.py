@@ -12,9 +12,9 @@ import pytest
 
 from primdsl import api
 from primdsl.analysis import task_graph
-from primdsl.graphs.model import Edge, Graph, Node, failures_per_source
+from primdsl.graphs.structure import Edge, Graph, Node, failures_per_source
 from primdsl.graphs.svg import to_svg
-from primdsl.lower.render import program_graph
+from primdsl.lower.printer import program_graph
 from svgcheck import problems
 
 ROOT = Path(__file__).resolve().parents[2]

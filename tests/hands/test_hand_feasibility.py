@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 
 from primdsl.analysis.matching import feasibility
-from primdsl.analysis.model import FingerRequirement, HandRequirements, Reason
+from primdsl.analysis.results import FingerRequirement, HandRequirements, Reason
 from primdsl.hands import Finger, HandProfile, import_mjcf, load_profiles
 
 WHY = [Reason(state=None, primitive=None, text="test")]

@@ -5,7 +5,7 @@ import re
 from pathlib import Path
 
 from primdsl import api
-from primdsl.lower.render import number
+from primdsl.lower.printer import number
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 

@@ -143,7 +143,7 @@ def plan_for(spec: TrialSpec) -> "Plan":
 
 def run_job(job: Job, trace: Any = None, view: bool = False, capture: Any = None) -> "TrialResult":
     """Run one job in this process (what every engine's worker does); `capture` (a
-    `primdsl.sim.render.Capture`) takes its pictures."""
+    `primdsl.sim.pictures.Capture`) takes its pictures."""
     from primdsl.sim.run import run_trial
 
     p = plan_for(job.spec)

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from primdsl.cli import main
-from primdsl.sim import render
+from primdsl.sim import pictures
 from primdsl.sim.run import plan, run_trial
 from primdsl.sim.sweep import run_trials
 
@@ -21,15 +21,15 @@ YASKAWA = str(ROOT / "hand_profiles" / "yaskawa_4f.toml")
 @pytest.fixture(scope="module")
 def gl():
     try:
-        render.check_gl()
-    except render.RenderError as exc:
+        pictures.check_gl()
+    except pictures.RenderError as exc:
         pytest.skip(f"no offscreen OpenGL here: {exc}")
 
 
 def test_stills_at_every_state_and_the_verdict_from_the_trial_that_ran(gl, tmp_path):
     p = plan(TASK, YASKAWA)
     bare = run_trial(p, 1)
-    cap = render.Capture(stills=tmp_path / "stills", size=(160, 120))
+    cap = pictures.Capture(stills=tmp_path / "stills", size=(160, 120))
     s = run_trials(p, 1, 1, capture=cap)
     r = s.results[0]
     assert (r.success, r.sim_s, r.measures) == (bare.success, bare.sim_s, bare.measures)
@@ -59,7 +59,7 @@ def test_the_options_usage_errors_come_before_any_trial(gl, tmp_path, capsys, mo
     assert main(["run", str(TASK), "--hand", YASKAWA, "--stills", str(tmp_path), "--camera", "ceiling"]) == 2
     err = capsys.readouterr().err
     assert "the scene has no camera 'ceiling'; cameras: default, front" in err and "trial 1" not in err
-    monkeypatch.setattr(render, "video_available", lambda: False)
+    monkeypatch.setattr(pictures, "video_available", lambda: False)
     assert main(["run", str(TASK), "--hand", YASKAWA, "--video", str(tmp_path / "v.mp4")]) == 2
     err = capsys.readouterr().err
     assert err.strip() == ("primdsl: --video needs imageio and imageio-ffmpeg, which is not installed: "
@@ -72,5 +72,5 @@ def test_no_offscreen_opengl_is_said_plainly(monkeypatch):
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     monkeypatch.delitem(sys.modules, "mujoco")
     monkeypatch.setattr(ctypes.util, "find_library", lambda name: None)
-    with pytest.raises(render.RenderError, match="needs EGL .* or OSMesa"):
-        render.prepare_gl()
+    with pytest.raises(pictures.RenderError, match="needs EGL .* or OSMesa"):
+        pictures.prepare_gl()

@@ -1,7 +1,7 @@
-"""`primdsl.passes.graph`: reachability (G001), ways out (G002), bounded loops (G003)."""
+"""`primdsl.passes.flow`: reachability (G001), ways out (G002), bounded loops (G003)."""
 from __future__ import annotations
 
-from primdsl.passes import graph
+from primdsl.passes import flow
 
 from passes_helpers import codes, scoped
 
@@ -11,7 +11,7 @@ B = "state b {\n    Press2(f2)\n}\n"
 
 def run(body: str):
     scope, sink = scoped(body)
-    graph.run(scope, sink)
+    flow.run(scope, sink)
     return sink
 
 

@@ -199,7 +199,7 @@ def listing(program: P.Program) -> str:
 def program_graph(program: P.Program):
     """The program's state machine (Michelman & Allen's Fig. 5) as a `primdsl.graphs.Graph`:
     program states (with their role), failures, and every guard as an edge."""
-    from ..graphs.model import START, Edge, Graph, Node
+    from ..graphs.structure import START, Edge, Graph, Node
 
     failures = {f.name for f in program.failures}
     used: set[str] = set()

@@ -1,5 +1,5 @@
 """Graphs as data: nodes and edges, nothing task-specific; the task's action-state graph
-(`primdsl.analysis.state_graph`) and a program's state machine (`primdsl.lower.render`)
+(`primdsl.analysis.state_graph`) and a program's state machine (`primdsl.lower.printer`)
 are built as one, and `primdsl.graphs.text` and `primdsl.graphs.svg` draw any of them.
 
 What holds: every edge joins two nodes of the graph; node ids are unique.
