@@ -2,18 +2,9 @@
 
 Tasks are written in the notation of Nagata & Yamanobe (`Press1(f1), Support2(env)/Search3(f2)`)
 with the hybrid position/force specifications and state machines of Michelman & Allen.
-The embedding API, by stage (every name is importable from `primdsl`)::
-
-    doc = primdsl.load("tasks/towel_picking.prim")       # parse, import, check
-    doc.ok, doc.diagnostics, doc.render()                 # or doc.raise_for_errors()
-    primdsl.table_one(doc), primdsl.requirements(doc)     # Table I, the hand it needs
-    primdsl.hand_mapping(doc, "fig6_minimal")             # feasibility on a real hand
-    program, diags = primdsl.compile(doc)                 # the hybrid p/f/i program
-    result = primdsl.run_program(program, backend)        # on any Backend
-
-Names load on first use, so `import primdsl` costs nothing and the check path never
-imports mujoco, numpy or matplotlib; `primdsl.run_trials` (the MuJoCo trial runner)
-imports them when it is first used.
+Every name of the embedding API (`load`, `check`, `table_one`, `hand_mapping`, `compile`,
+`run_program`, ...; docs/api.md) is importable from `primdsl` and loads on first use, so
+`import primdsl` costs nothing and the check path never imports mujoco, numpy or matplotlib.
 """
 from __future__ import annotations
 

@@ -1,16 +1,10 @@
 """Building tasks in Python: small constructors over the IR, typed and checked like text.
 
-    from primdsl import build as b
-    towel = b.task("towel_picking", plane="xz",
-        fingers=[b.finger("f1"), b.finger("f2")],
-        faces=[b.face(1, (0, 0, 1)), b.face(2, (0, 0, -1)), b.face(3, (-1, 0, 0))],
-        states=[b.state("C", "Grasp12(f1, env)/Search3(f2) or Press1(f1), Support2(env)/Search3(f2)")])
-    primdsl.check(towel)            # the same diagnostics a file would get
-    primdsl.format_task(towel)      # back to .prim text
-
-Expressions of the notation can be given as text (parsed by the grammar) or built
-with `action`; quantities as `quantity(0.5, "N")` or text such as "0.5 N" where a
-value is expected. A malformed expression raises `CheckError` with the diagnostics.
+`task`, `finger`, `face`, `param`, `state`, `transition`, `setting`, `primitive`, ... build
+the same IR the parser makes (docs/api.md, "Build a task in Python", has a worked example).
+Expressions of the notation can be given as text (parsed by the grammar) or built with
+`action`; quantities as `quantity(0.5, "N")` or text such as "0.5 N" where a value is
+expected. A malformed expression raises `CheckError` with the diagnostics.
 """
 from __future__ import annotations
 

@@ -1,16 +1,9 @@
 """The typed IR of a task file.
 
-Every node is a frozen record (`primdsl.records.record`, a dataclass) with keyword-only
-fields and a `span` (None for nodes built in Python) that takes no part in equality: two
-tasks that differ only in where their text was are equal, so ``parse(format(task)) ==
-task``. Sequences are tuples.
-
-Validation, JSON and JSON Schema go through pydantic (`to_json`, `from_json`,
-`json_schema`, `validate`): each class carries ``__pydantic_config__`` with
-``extra="forbid"``, and unions are discriminated by each node's ``kind``. The nodes are
-records rather than ``pydantic.BaseModel`` subclasses because defining forty BaseModels
-costs ~60 ms at import, which alone would break the `primdsl check` latency target;
-pydantic builds its validators lazily, only when JSON or validation is asked for.
+Every node is a frozen record (`primdsl.records.record`) with keyword-only fields and a
+`span` that takes no part in equality, so ``parse(format(task)) == task``; sequences are
+tuples. `to_json`, `from_json`, `json_schema` and `validate` go through pydantic. Why
+records and not pydantic models, and what holds of the nodes: docs/architecture.md, "The IR".
 """
 from __future__ import annotations
 

@@ -1,30 +1,10 @@
 """Force-pattern detectors for the Search primitive (pure Python + numpy, backend-independent).
 
 `detect_gaps` finds the gaps between stacked layers from one stroke along a face (Nagata &
-Yamanobe, A.7): the finger strokes up the back side of the towel stack in impedance
-control with a small stiffness along the pushing axis, the contact force along that axis
-shows a concavo-convex pattern, and "the last concave of the contact-force pattern is the
-gap between the top and lower towels".
-
-Method: the samples are binned on a uniform grid
-of stroke position (`resolution`), smoothed by a moving average over `smooth` of travel,
-and the local minima of the smoothed force whose prominence is at least `prominence` are
-the *dips* (prominence as for peaks of the negated signal: the lower of the two highest
-points between the dip and the nearest lower point, or the end, on either side, minus the
-dip). Dips closer than `merge` keep the most prominent. A dip is a *gap* only when the
-force climbs back from it by at least `min_rise` to the next crest (the highest point
-before the next dip or the end): a real gap is followed by the next layer's full fold,
-which pushes the finger back, while the top towel's free fold yields (it lifts as the
-finger strokes it and drops back) and leaves a shallow dip with a small climb (measured
-in simulation: true gaps climb 0.60-0.84 N, the top fold's dip 0.13-0.28 N, at the
-defaults of the stroke below). The gap position is where the force has climbed `climb`
-(a fraction) of the way from the dip to that crest. The finger leaves the surface on the
-receding half of each fold, so the minimum lies before the cusp and the climb back starts
-at the cusp: the half-way point is an unbiased estimate, unlike the minimum or the crests.
-
-All tuning parameters are keyword arguments; their defaults are the values that found the
-top gap within 2 mm on the simulated stacks (K 20 N/m, D 50 N s/m, 0.5 N reference,
-10 mm/s): they become parameters of the Search primitive in task files.
+Yamanobe, A.7): the dips of the smoothed contact force that the force climbs back from.
+All tuning parameters are keyword arguments; they become parameters of the Search
+primitive in task files. The method, its thresholds and the measured figures behind
+their defaults: docs/models.md, "Finding the gap".
 """
 from __future__ import annotations
 
