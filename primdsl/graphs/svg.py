@@ -1,27 +1,9 @@
-"""An SVG drawing of a `Graph`: Graphviz's `dot` lays it out where it is installed, else
-the layered layout here (no dependencies); both follow the same rules.
+"""An SVG drawing of a `Graph` (`to_svg`): Graphviz's `dot` lays it out where it is installed,
+else the layered layout here (no dependencies); both follow the same rules.
 
-What holds for either drawing (tests/graphs checks them on every shipped task): no two
-labels overlap, no label is cut by the canvas, no edge runs through a node or through a
-label of another edge, and a failure edge's label sits at its source (right under the
-state it leaves), so that the timeouts into one failure can be told apart. Every node is
-a ``<g class="node" id="nK">`` (K its index in `Graph.nodes`), every edge a
-``<g class="edge" id="eK">`` (K its index in `Graph.edges`) holding its path and label.
-
-The built-in layout, in the manner of the papers' figures (top to bottom; Sugiyama's):
-
-- the edges a depth-first search from the start finds going back (loops) are turned
-  over for the layout; every labelled edge gets its label as a box in the layer right
-  after its upper end, every edge that spans layers a thin lane in each layer it
-  crosses; nodes, labels and lanes are put in layers by the longest path;
-- within a layer, boxes keep file order, then follow the mean position of their
-  neighbours (sweeps down and up), and are placed left to right without overlapping;
-- an edge runs vertically through its lanes and its label's lane, and from layer to
-  layer as a curve in the gap between them, where nothing else is, so it crosses no
-  box; a self loop is drawn on its node's right, its label beside it.
-
-Text is monospace, so its width is known without a font: `CHAR` pixels a character.
-The output is deterministic and well-formed XML; every label is escaped.
+Every node is a ``<g class="node" id="nK">`` and every edge a ``<g class="edge" id="eK">``
+(K its index in `Graph.nodes` / `Graph.edges`). The rules both drawings keep (checked by
+tests/graphs on every shipped task) and the built-in layout: docs/analysis.md, "`primdsl graph`".
 """
 from __future__ import annotations
 

@@ -1,24 +1,10 @@
 """Derive a hand profile from a MuJoCo MJCF model (`primdsl hand import MODEL.xml`).
 
-The model is compiled by MuJoCo itself (defaults classes, includes and mesh folders resolve
-as in simulation) and read from the compiled arrays (docs/hands.md, "MJCF import"):
-
-- the palm is the first body, going down from the top of the subtree holding the actuated
-  joints (or from `root`), under which two or more fingers start, or one 1-DOF finger that
-  closes towards geometry of the body itself (a fixed jaw). Joints on the palm and above it
-  are not finger joints; three or more actuated ones are the profile's ``[arm]``;
-- without `root`, a robot whose chains below the palm are not fingers (palms of their own
-  further down; legs on a floating base) is refused, listing the candidate palms;
-- fingers are the palm's child subtrees with joints, jointless ones with a sensor or a
-  finger's name, palm geoms read by a contact sensor, fixed jaws; loops closed by a
-  connect/weld equality are one finger; couplings come from actuators and equalities, the
-  motion from the driven joint axes, the sensing from the sensors on the finger's bodies;
-- the palm is named by its body, the profile after the file unless the model's name says
-  more, the thumb is found by its opposition.
-
-Guarantees: `import_mjcf` returns a valid `HandProfile` or raises `ProfileError` with
-``file:line:`` messages; no traceback for a bad file; `hand_import_main` leaves no temporary
-file behind. mujoco and numpy are imported only when it is called.
+`import_mjcf(path, root=None)` compiles the model with MuJoCo itself and reads the palm,
+the fingers, their couplings, motion and sensing from the compiled arrays; it returns a
+valid `HandProfile` or raises `ProfileError` with ``file:line:`` messages, never a
+traceback. `hand_import_main` is the command (it leaves no temporary file behind). mujoco
+and numpy are imported only when they are called. The rules: docs/hands.md, "MJCF import".
 """
 from __future__ import annotations
 

@@ -1,18 +1,12 @@
 """The hand profile schema: what a robot hand offers to the primitive actions of a task.
 
-A `HandProfile` lists the hand's fingers with their joints, actuated DOF, joint couplings,
-the motion each finger can make in the hand frame, its force sensing and force limit, and
-which fingers are coupled to each other (driven, at least in part, by a shared actuator).
-Every figure carries a `source`.
-
-Guarantees: the models are frozen pydantic models with ``extra="forbid"``. A constructed
-`HandProfile` satisfies every rule of `profile_problems` (unique names, couplings inside a
-finger's joints, DOF no more than the joints allow, ``motion="fixed"`` exactly when DOF is
-0, ``axis`` exactly for ``motion="line"``, coupled groups naming moving fingers); when one
-fails, construction raises `ProfileError` listing all of them with their key paths.
-Validation by field type (missing keys, wrong types, unknown keys) runs first and reports
-through pydantic's `ValidationError`; `primdsl.hands.load` turns both into ``file:line:``
-messages. Only the standard library and pydantic are imported here.
+A `HandProfile` lists the hand's fingers (`Finger`: joints, actuated DOF, couplings,
+motion in the hand frame, force sensing and limit), the fingers coupled to each other and
+an optional `Arm`; every figure carries a `source`. The models are frozen pydantic models
+with ``extra="forbid"``; a constructed profile satisfies every rule of `profile_problems`,
+else `ProfileError` lists all of them with their key paths (`primdsl.hands.load` turns
+them into ``file:line:`` messages). Only the standard library and pydantic are imported
+here. The keys and rules: docs/hands.md, "The profile schema".
 """
 from __future__ import annotations
 

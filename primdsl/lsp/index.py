@@ -1,25 +1,11 @@
 """A symbol index of a task file: every name token, what it names, where it is declared.
 
-The IR has a span for every node but not for every name in it (a state's span covers
-the whole state, a transition's its header and body). The editor needs the names:
-`build_index(text, path)` lexes the text (the tokens of grammar/primdsl.lark), walks the
-tokens with the little context the grammar gives (the keyword before a name, the block it
-is in, the primitive action whose parentheses it is in) and classifies every name:
-
-* a declaration (`param f_ref`, `state C`, `step probe`, `failure gap_missed`, `finger f1`,
-  `face 3`, `primitive Roll`, `sense gap_z`), or
-* a use of a symbol (a parameter in an expression, a state after `transition` or `->`,
-  a finger as an actor or after `move`, a face after `touch ... on` or as a digit of
-  `Press1`, a primitive as an action), or
-* a setting key in a `set` block, a property of a `primitive` declaration, a keyword,
-  a unit, a number.
-
-It works on any text, also one that does not parse: a half-typed file still has its
-names. Nothing here imports more than the check path does (no pygls); the server
-(`primdsl.lsp.server`) turns these records into protocol messages.
-
-A `Symbol` is (kind, name, scope): steps are scoped by the body they are declared in
-(`state:C`, `transition:A->B`), every other kind by the file's task (scope '').
+`build_index(text, path)` lexes the text (the tokens of grammar/primdsl.lark) and
+classifies every name as a declaration, a use of a symbol (`Symbol`: kind, name, scope),
+a setting key, a property, a keyword, a unit or a number. It works on any text, also one
+that does not parse. Nothing here imports more than the check path does (no pygls); the
+server (`primdsl.lsp.server`) turns these records into protocol messages. How names are
+told apart: docs/editor.md, "The symbol index".
 """
 from __future__ import annotations
 
