@@ -1,24 +1,11 @@
 """From a hand profile and a task to the hand the simulation builds (`SimHand`).
 
-* `sim_mapping(doc, profile)`: `primdsl.analysis.hand_mapping`'s answer (hand frame = task
-  frame): task finger -> hand finger, or what is missing, and the requirements it meets.
-* `hand_spec(profile, mapping, task_fingers, requirements)`: per task finger what the
-  hand gives it (`MappedFinger`); the profile's other fingers are listed as unused.
-* the scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`) returns the `SimHand`.
-
-What holds for a `HandSpec` built here (it builds what the mapping promised):
-
-* a finger mapped to a 0-DOF hand finger has no axes: rigid on the palm, moved by the arm;
-* a moving finger gets the task axes its profile motion spans, at most its DOF of them, the
-  axes the program drives it along first (``3d`` -> x, y, z; ``xz`` -> x, z; a 1-DOF
-  finger in the y-z plane driven along z -> z; ``line`` -> its axis);
-* a task finger the analysis fixes, on a hand finger that cannot follow every axis the
-  program drives it along, has no axes (`primdsl.analysis.matching.rigid`): rigid on the
-  palm, it rides on the arm (a hand without an arm is infeasible first where it would have
-  to), and its grasps close one-sided (`primdsl.api.compile` lowers them so);
-* ``force_sensing`` is the profile's; ``arm_axes`` is x, y, z with an ``[arm]``, else none.
-
-This module imports neither mujoco nor numpy.
+`sim_mapping(doc, profile)` is `primdsl.analysis.hand_mapping`'s answer (hand frame = task
+frame); `hand_spec(profile, mapping, task_fingers, requirements)` gives per task finger
+what the hand gives it (`MappedFinger`: its task axes, rigid on the palm or not), and the
+scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`) returns the `SimHand`. A
+`HandSpec` builds what the mapping promised: docs/hands.md, "The simulated hand", gives
+the rules. This module imports neither mujoco nor numpy.
 """
 from __future__ import annotations
 

@@ -1,21 +1,11 @@
 """Pictures of a trial: stills at every action state and at the verdict, and a video.
 
-`Capture` is handed to `primdsl.sim.run.run_trial` (``capture=``) and renders from the
-trial that runs, not from a re-run: `attach` opens an offscreen `mujoco.Renderer` on the
-trial's model; the interpreter's per-tick hook calls `tick`, which writes a still when
-the program enters a state (``NN_<state>.png`` in the stills directory) and a video frame
-every ``1/fps`` s of simulated time; `finish` writes the verdict's still
-(``NN_verdict.png``) and closes the video. Rendering reads the physics state only to draw
-it: a trial with pictures ends as the same trial without.
-
-Cameras: ``default`` (every scene: looks at the task frame's origin from the front left,
-above, at a distance that takes in the palm) or a camera the scene declares. Every scene
-is lit: the headlight is raised for pictures, and data scenes add their lights.
-
-Offscreen OpenGL: `prepare_gl` must run before mujoco is imported; it keeps a
-``MUJOCO_GL`` the user set, else picks ``egl`` when libEGL is found, else ``osmesa``; when
-neither library exists `RenderError` says so. Video needs imageio and imageio-ffmpeg (the
-``[video]`` extra; H.264 in an MP4); `video_available` tells. PNGs need nothing extra.
+`Capture` is handed to `primdsl.sim.run.run_trial` (``capture=``) and renders offscreen
+from the trial that runs (`attach`, then `tick` from the interpreter's per-tick hook,
+`finish`), reading the physics only to draw it: a trial with pictures ends as the same
+trial without. `prepare_gl` picks the OpenGL backend and must run before mujoco is
+imported (`RenderError` when there is none); `video_available` tells whether the
+``[video]`` extra is there. Files, cameras and lights: docs/scenes.md, "Pictures".
 """
 from __future__ import annotations
 

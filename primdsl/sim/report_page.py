@@ -1,19 +1,10 @@
 """The report page of a run: ``primdsl run --out DIR`` writes ``DIR/report.html``.
 
-One self-contained HTML file (images inline as PNG data URIs, no script, nothing fetched),
-readable at 1400 px: the summary with its 95 % Wilson interval; the failure classes, each
-with one example trial (its seed, the program state and source location it failed in,
-what the physics says, and its still when a folder of stills is given); the scene's
-figure (the scene kit's ``plot``: the paper's Fig. 4 for the towel); and the recorded
-trial's trace as a plot (fingertip forces over time, the program states as bands).
-
-Figures need matplotlib (the ``[plot]`` extra); without it the page says so in their
-place and is written all the same. Stills: with ``--stills`` the run captures its first
-trial (`primdsl.sim.pictures.Capture`: a still per state entered and one at the verdict,
-listed in `Summary.frames`); the page shows them under the trace, and a failure example
-that is that trial shows its verdict still. Any other trial's still is the first image
-(PNG, JPEG) in the stills folder whose name holds its seed as a number of its own
-(``seed_12.png``, ``0012-grasp.jpg``).
+One self-contained HTML file (images inline, no script, nothing fetched): the summary, the
+failure classes with an example trial each, the scene's figure and the recorded trial's
+trace. Figures need matplotlib (the ``[plot]`` extra); without it the page says so in
+their place. What the page shows and which still goes with which trial:
+docs/reliability.md, "Trial sweeps" (`report.html`).
 """
 from __future__ import annotations
 

@@ -1,19 +1,12 @@
 """What the MuJoCo backend needs from a scene and from a hand description.
 
-A *scene* adds the world a task happens in (table, towel stack, bottle and cap) to an
-`mujoco.MjSpec`, may run scene logic between physics steps (a cap that unlocks when
-pressed), and judges the outcome from the physics alone (`verdict`). A *sim hand* is
-the hand a profile and a task-finger mapping describe, reduced to what the simulation
-builds: a palm carried by a Cartesian arm, and fingertips with the profile's DOF.
-
-Frames: every scene defines a *nominal task frame*, the task frame as the controller
-believes it to be (the towel stack's back top edge where the stack nominally is). The
-backend reports positions in that frame; the true object is offset from it by the
-scene's randomisation, which only exploration by the program can find out.
-
-Lifecycle, in order: `build(spec)` once; `bind(model, data)` once after compiling;
-then per physics step `before_step(model, data)` and `after_step(model, data)`;
-`verdict(model, data)` at the end.
+A *scene* (`Scene`) adds the world a task happens in to an `mujoco.MjSpec`, may run scene
+logic between physics steps, and judges the outcome from the physics alone (`verdict`);
+it defines the *nominal task frame*, the one the controller believes in, from which the
+true object is offset by the scene's randomisation. A *sim hand* (`SimHand`) is the hand a
+profile and a task-finger mapping describe, reduced to what the simulation builds: a palm
+carried by a Cartesian arm, and fingertips with the profile's DOF. The protocol in
+lifecycle order: docs/scenes.md, "Python scenes and the entry point group".
 """
 from __future__ import annotations
 
