@@ -1,23 +1,10 @@
-"""A checked task -> its program: the state machine the interpreter runs.
+"""A checked task -> its program: the state machine the interpreter runs (`lower_task`).
 
-Each action state S becomes, in order:
-  S.close, S.close.<f>  the two-threshold grasp acquisition (Michelman): both fingers
-                        close; the one that touches first (f_thresh1) stops; the other
-                        closes to f_thresh2. Only when S is entered through a
-                        transition that moved the grasp's fingers, or from a state
-                        without that grasp.
-  S                     the primitive actions of the chosen alternative, until they are
-                        done (or until the state's `until`)
-  S.<step>              the state's steps, holding the primitive actions' claims
-  S.retry               for Insert: back off, then push again (at most `retries` times)
-A transition S -> T becomes `S->T` (or `S->T.<step>` per step). During a transition the
-primitive actions that S and T share go on (Press1(f1) while finger 2 moves to the gap);
-every other finger axis holds, except where a motion moves it. In the steps of one state
-or transition, an axis a step moved holds there in the steps after it.
-
-After `lower_task`: every program state gives every finger axis one mode; every state
-has a timeout (explicit, or derived at entry from its trajectories); every loop edge
-carries a bound; every failure is a named `PFailure`.
+Each action state becomes its grasp acquisition, the state itself, its steps and (for
+Insert) a retry state; each transition its steps. After `lower_task`: every program
+state gives every finger axis one mode; every state has a timeout; every loop edge
+carries a bound; every failure is a named `PFailure`. The program states and what
+holds between them: docs/language.md, "What runs: the program".
 """
 from __future__ import annotations
 

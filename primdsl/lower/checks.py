@@ -1,16 +1,10 @@
-"""Static checks on programs, before anything moves.
+"""Static checks on programs, before anything moves (`check_program`, `check_hand`).
 
-K001 the fingers of a grasp all force-controlled along its grasp line, none holding
-     position (the object's position is not stable: Michelman's principle of the fixed
-     surface); K002 none force-controlled (grip force unregulated, a warning). Several
-     fingers pushing against one fixed surface (a power grasp against the palm) is fine.
-K003 a finger axis without exactly one mode.
-K004 force control on a finger the hand cannot sense force on; K005 a commanded force
-     above the hand's fingertip limit (both only with a hand).
-K006 Coulomb friction: a commanded tangential force over the normal force reaches mu.
-K007 a force guard that can never fire: its threshold is above what the state commands.
-K008 an open-ended guarded move with no timeout of its own (a default is used).
-Loops without a bound are G003 of the task checks.
+Codes K001-K008: a grasp's fixed surface and regulated grip force (Michelman), one mode per
+finger axis, force control the hand can sense and bear, Coulomb friction, force guards
+that can fire, guarded moves with their own timeout. Each code's rule: docs/language.md,
+"What runs: the program" and "Diagnostic codes". Loops without a bound are G003 of the
+task checks.
 """
 from __future__ import annotations
 
