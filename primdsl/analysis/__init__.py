@@ -1,22 +1,12 @@
 """The hand analysis: Table I, constraint states, hand requirements, feasibility, reports.
 
-Public API (all take a checked `Document` from `primdsl.load` / `loads` / `check_states`;
-a document with errors raises `CheckError`):
-
-- `table_one(doc) -> TableOne`: the primitive actions of each finger in each state;
-- `constraint_states(doc) -> dict[str, "A" | "B" | "C" | None]`: Sec. III.A;
-- `requirements(doc) -> HandRequirements`: Sec. V, with reasons;
-- `feasibility(requirements, profile, task_plane=None) -> Feasibility`: one hand;
-- `feasibility_all(doc, profiles) -> list[Feasibility]`: several hands;
-- `hand_mapping(doc, hand) -> HandMapping`: one hand by profile, path or shipped name;
-- `report(doc, hands=()) -> Report` with `.to_json()`, `.to_dict()`, `.to_text()`,
-  `.to_markdown()`, `.to_html()`;
-- `task_graph(doc) -> Graph` and `to_dot`, `to_mermaid`, `to_svg`;
-- `choose_alternative(state) -> (index, reason)`.
-
-Modules are named apart from the functions (`derivation`, `matching`, `reports`) so that
-importing a module never hides a function of the same name. Names are loaded on first use, so importing this package (as the CLI does for every
-command) costs nothing; the report path never imports mujoco, numpy or matplotlib.
+Every function takes a checked `Document` (`primdsl.load` / `loads` / `check_states`; a
+document with errors raises `CheckError`): `table_one`, `constraint_states`,
+`requirements`, `feasibility`, `feasibility_all`, `hand_mapping`, `report`, `task_graph`
+(with `to_dot`, `to_mermaid`, `to_svg`) and `choose_alternative`; docs/analysis.md, "API".
+Modules are named apart from the functions (`derivation`, `matching`, `reports`), so
+importing a module never hides a function. Names load on first use, so importing this
+package costs nothing; the report path never imports mujoco, numpy or matplotlib.
 """
 from __future__ import annotations
 

@@ -1,16 +1,10 @@
 """Object constraint states (Nagata & Yamanobe, Sec. III.A) of the action states.
 
-- State A: the target object is constrained by the environment only;
-- State B: by the environment and the fingers;
-- State C: by the fingers only.
-
-Rule: in the alternative the analysis uses (`choose_alternative`), the environment
-constrains the target when `env` is an actor of some primitive action, and the fingers do
-when some finger is. Every primitive action acts on task faces, and task faces are faces of
-the target ("any objects not the target object are considered to be the environment",
-Sec. III.C), so an actor of a primitive action touches the target. A state without an
-isolation form has no constraint state (None). `table.constraint_states(doc)` gives them
-for a whole document.
+`constraint_of(alternative)` says whether the target is constrained by the environment
+only (State A), by the environment and the fingers (B) or by the fingers only (C), from
+which actors the alternative the analysis uses names; `table.constraint_states(doc)` gives
+them for a whole document. The rule and why it holds: docs/analysis.md, "Object
+constraint states".
 """
 from __future__ import annotations
 

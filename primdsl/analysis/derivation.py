@@ -1,28 +1,11 @@
 """Hand requirements derived from a task (Nagata & Yamanobe, Sec. V), in general.
 
 Table I (the alternative `choose_alternative` picks in each state) and the primitive
-library's properties (`arm`, `one_way`) decide which fingers may be fixed; the task's
-lowered program decides what each finger must do (`needs`). Nothing knows a task. Rules
-(docs/analysis.md, "Hand requirements", gives them in full):
-
-1. **Independent fingers**: the most isolation groups with fingers in one action state;
-   `independent_pairs` are the pairs of fingers in different groups of some state.
-2. **Force sensing**: where the program gives a finger's axis `f` or `i` mode or a
-   condition reads its force.
-3. **Fixed fingers**: a set F may be fixed to the palm when every primitive action of each
-   finger of F is arm motion where the environment holds the target (State A or B) or
-   one-way with a moving partner (the task may name the fixed side), and no state has two
-   groups relying on the arm. The largest valid set wins, then the fewest DOF left, then
-   declaration order (`fixed_sets`; exhaustive up to `SEARCH_BUDGET` subsets, then greedy).
-4. **DOF and plane**: the task axes the program drives a moving finger along (a fixed
-   finger's motions ride on the arm, and a moving finger must follow the arm's motion in
-   the states where it carries one); without a program (states from the command line),
-   the primitives' declared `dof` and `motion`, actions done at once adding up.
-5. **Reasons**: every requirement names the states, axes and actions behind it.
-
-What holds: for a fixed set F, adding a state never shrinks the requirements; a set valid
-for a task is valid without one of its states; so the chosen set's requirements grow with
-the task (tests/analysis/test_analysis_properties.py).
+library's properties (`arm`, `one_way`) decide which fingers may be fixed (`fixed_sets`);
+the task's lowered program decides what each finger must do (`needs`); `requirements` and
+`derive` give the `HandRequirements` with a reason for each. Nothing knows a task. The
+rules (independent fingers, force sensing, fixed fingers, DOF and plane, reasons) and what
+holds of them: docs/analysis.md, "Hand requirements".
 """
 from __future__ import annotations
 

@@ -1,24 +1,11 @@
 """Can a hand realise a task? Map task fingers onto hand fingers and check every requirement.
 
-`feasibility(requirements, profile)` looks for the assignment of task fingers to distinct
-hand fingers (or the palm, `PALM`: a fixed surface for one task finger that may be fixed and
-needs no sensor) that meets every requirement: DOF and the task axes the program drives the
-finger along (`covers`), force sensing (``ft6``, ``tactile``, ``joint_torque``), the force
-the program commands (``max_force``), fingers of independent pairs not coupled, enough
-independent finger groups, and an ``[arm]`` where the program moves the hand or a fixed
-finger must ride on it. docs/hands.md, "Feasibility", gives every rule and its words.
-
-Guarantees: the answer is deterministic and the same as trying every permutation: the least
-(unmet requirements, -fingers of the same name or alias, surplus DOF, palm used), the first
-in profile order among equals (`_search`, a bounded depth-first search; a 1,000-finger hand
-takes well under a second). `mapping` is set exactly when the hand is feasible; otherwise
-`near_miss` (None only when the task has more fingers than the hand), `unmet` in words and
-`suggestions`.
-
-`feasibility_all(doc, profiles)` tries, per hand, the preferred set of fixed fingers, then
-the other valid sets (`derivation.MAX_SETS` at most); the first the hand meets wins and
-`notes` says which. `hand_mapping(doc, hand)` is the one-hand form `compile --hand` and
-`run` use, with the requirements the mapping meets.
+`feasibility(requirements, profile)` finds the best assignment of task fingers to distinct
+hand fingers (or the palm, `PALM`), deterministically, as if every permutation were tried;
+`mapping` is set exactly when the hand is feasible, else `near_miss`, `unmet` in words and
+`suggestions`. `feasibility_all(doc, profiles)` tries the valid sets of fixed fingers in
+turn; `hand_mapping(doc, hand)` is the one-hand form `compile --hand` and `run` use.
+Every rule, its words and the choice among equals: docs/hands.md, "Feasibility".
 """
 from __future__ import annotations
 

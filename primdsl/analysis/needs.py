@@ -1,23 +1,12 @@
 """What the compiled program asks of each task finger: axes, force sensing, force.
 
-The requirements (`derivation`) take a finger's DOF, plane and force sensing from here, so
-the report says what `compile --hand` and `run` will ask of the hand. Only the program's
-data model is read (by fields and `kind` tags); nothing here lowers or imports the lowering.
-
-Over every program state (action states, steps, acquisitions, transitions, retries):
-
-- an axis is **driven** where the finger moves along it (a target that is not "stay", a
-  velocity, a search stroke, an insert's dither) or is force-controlled, or impedance-
-  controlled with a reference force. An axis only ever set to one constant position is a
-  *placement* (the arm puts the hand there once). Holds drive nothing.
-- a finger of the fixed set drives its axes through the arm; where the arm carries it along
-  an axis, every moving finger of that state must move along it too (to keep its place).
-  `move hand` is the arm's own motion (`hand_moves`).
-- a **force sensor** is needed where an axis is in ``f`` or ``i`` mode or a condition reads
-  the finger's force; its **force** is the largest constant force commanded in ``f``/``i``.
-
-`plane_claims` checks a declared task plane with the same notion of a driven axis: a finger
-driven along the plane's normal gets H010 at the motion.
+`program_needs(program, fixed)` reads, over every program state, the axes each finger
+drives (by itself or through the arm), where it needs a force sensor and the largest force
+commanded on it; the requirements (`derivation`) take a finger's DOF, plane and force
+sensing from here, so the report says what `compile --hand` and `run` will ask of the
+hand. `hand_moves` lists the arm's own motions; `plane_claims` checks a declared task
+plane (H010). Only the program's data model is read (by fields and `kind` tags). What
+drives an axis: docs/analysis.md, "Hand requirements", rule 4.
 """
 from __future__ import annotations
 

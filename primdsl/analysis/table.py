@@ -1,18 +1,11 @@
 """Table I: the primitive actions assigned to each finger in every action state.
 
-`table_one(doc)` takes, for every action state, the alternative of its functional finger
-isolation form that `choose_alternative` picks, and lists per task finger the labels of
-the primitive actions it takes part in (a primitive with several fingers is listed under
-each of them: in the paper's table it spans their columns). What holds:
-
-- every state of the task has one row, in file order; a state without an isolation form
-  has `alternative = None` and no actions;
-- every task finger (declared order) has a cell in every row, empty when it does nothing;
-- `uses` lists every (state, group, primitive action) of the chosen alternatives, with the
-  fixed side the task names for it (`set Grasp { fixed = palm }`), which is all the
-  requirements derivation reads.
-
-These are light records (no pydantic): the report builds them on every run.
+`table_one(doc)` takes, for every action state in file order, the alternative that
+`choose_alternative` picks and lists per task finger (declared order) the labels of the
+primitive actions it takes part in; `uses` lists every (state, group, primitive action)
+with the fixed side the task names for it, which is all the requirements derivation
+reads. These are light records (no pydantic): the report builds them on every run.
+docs/analysis.md, "Table I".
 """
 from __future__ import annotations
 
