@@ -1,27 +1,11 @@
 """Scene files: a scene as data (TOML, with MJCF where geometry needs it), read and checked.
 
-`load_scene_file(path)` returns a `SceneSpec` and the diagnostics of the file: every
-problem of the file at once, each ``file:line:col: error[Cnnn]: message`` with the line
-and a caret (tomllib gives no positions, so a small scan of the text finds the line and
-column of every key and value; an error inside a predicate points into the string). A
-file with errors gives ``spec=None``. Nothing here imports mujoco or numpy: ``primdsl
-scene check`` and the fit check of ``primdsl run`` (`fit_problems`) run without them.
-docs/scenes.md is the reference of every key, its unit and its default.
-
-Values with a dimension are strings with their unit, as in a task file: ``"40 mm"``,
-``"50 g"``, ``"30 deg"``; a vector is one string ``"0, 0, -20 mm"`` (the last unit applies
-to items without one) or an array of such strings; a range ``"40..80 g"`` (or ``"-2 mm..2
-mm"``) is drawn uniformly per trial from the trial's seed. Plain numbers (friction) may
-be ranges too: ``"0.6..1.0"``.
-
-Predicates (``success``, ``[[failure]] when``; `primdsl.sim.scenes.predicates`) are a
-small language over the physics:
-measures ``rise(B)``, ``moved(B)``, ``rotation(B)`` (any turn since the start), ``tilt(B)``
-(how far the body's z axis turned away from where it pointed at the start),
-``position(B).x|y|z``, ``joint(J)``
-compared with a quantity (``rise(box) > 20 mm``); ``contact(A, B)``; each optionally
-``for D`` (true for the last D of the trial), ``ever(P)``, combined with ``not``, ``and``,
-``or`` and parentheses. B is a body, a body of an included MJCF or a finger name.
+`load_scene_file(path)` returns a `SceneSpec` (``None`` when the file has errors) and every
+diagnostic of the file at once, each ``file:line:col: error[Cnnn]: message`` with the line
+and a caret. Nothing here imports mujoco or numpy: ``primdsl scene check`` and the fit
+check of ``primdsl run`` (`fit_problems`) run without them. Every key, its unit and its
+default, quantities, ranges and the predicate language (`primdsl.sim.scenes.predicates`):
+docs/scenes.md, "Scene file reference" and "Predicates".
 """
 from __future__ import annotations
 
