@@ -2,13 +2,9 @@
 
 A `Diagnostic` has a stable code (documented in docs/language.md and listed in `CODES`),
 a severity, a message, a primary span, and optional notes pointing at related places.
-`render` prints the form every primdsl tool uses::
-
-    sheet.prim:12:5: error[N001]: unknown primitive 'Serch'; did you mean 'Search'?
-       12 |     Serch3(f2)
-          |     ^^^^^
-
-`CheckError` carries diagnostics for callers that prefer an exception.
+`render` prints the form every primdsl tool uses (``file:line:col: error[CODE]: message``,
+then the source line and a caret); `CheckError` carries diagnostics for callers that
+prefer an exception.
 """
 from __future__ import annotations
 

@@ -1,15 +1,11 @@
 """The primitive library as data: what each primitive needs and how it lowers.
 
-A `PrimitiveDef` carries the properties the passes and the hand analysis read: whether
-the primitive needs force information, the DOF and directions it needs from a moving
-finger, whether the arm can realise it (so the finger may be fixed to the palm),
-whether it can be the fixed side of a one-way grasp, whether `env` can be its actor,
-how many actors it takes, and which *lowering* turns it into finger-axis claims.
-
-The parameters a primitive takes belong to its lowering (`LOWERINGS`, the table of
-`primdsl.lowerings`, re-exported here): a declared primitive `lowers = press`
-takes exactly Press's parameters, with the lowering's defaults; a task overrides them
-with `set`.
+A `PrimitiveDef` carries the properties the passes and the hand analysis read (force
+information, the DOF and directions it needs, whether the arm can realise it, whether it
+can be the fixed side of a one-way grasp, whether `env` can act, how many actors) and the
+*lowering* that turns it into finger-axis claims. Its parameters belong to that lowering
+(`LOWERINGS`, re-exported here): ``lowers = press`` takes exactly Press's parameters with
+their defaults, which a task overrides with `set`. docs/language.md, "The primitive library".
 """
 from __future__ import annotations
 

@@ -1,14 +1,10 @@
 """Text -> IR: the Lark parser of grammar/primdsl.lark, its error messages and recovery.
 
 `parse(source)` returns a `ParseResult`: the `ir.Task` (None only when nothing could be
-read), every syntax diagnostic of the file, and the comments (for the formatter).
-
-Recovery: when the file does not parse, the statement (or, inside a state or
-transition, the item) holding the error is blanked out (newlines kept, so positions
-stay exact) and the file parsed again, until it parses. Every error of the file is
-reported in one run, at least one per broken statement, up to RECOVERY_BUDGET characters
-parsed again (a large file broken in many places reports its first errors). A statement
-nested deeper than MAX_DEPTH is P012 and left out of the IR; the file is not parsed again.
+read), every syntax diagnostic of the file, and the comments (for the formatter). When
+the file does not parse, the statement holding the error is blanked out and the file
+parsed again, so every error is reported in one run, within `RECOVERY_BUDGET`; how:
+docs/language.md, "Diagnostic codes".
 """
 from __future__ import annotations
 

@@ -1,14 +1,10 @@
 """`Report`: Table I, constraint states, requirements and feasibility of one task, in four formats.
 
 `report(doc, hands)` gathers everything `primdsl report` prints; `Report.to_json()` is the
-stable JSON (keys `task`, `table`, `constraint_states`, `requirements` with
-`independent_fingers` and `fingers`, `feasibility`; further keys may be added, these stay),
-`to_text()` fits a terminal (88 columns), `to_markdown()` and `to_html()` (one
-self-contained file with the state graph as inline SVG) are for documents.
-
-What holds: `to_json()` is `json.dumps(to_dict())`; the JSON of the CLI equals the API's
-for the same document and hands; building a report imports neither mujoco, numpy nor
-matplotlib.
+stable JSON (`json.dumps(to_dict())`, the same from the CLI as from the API), `to_text()`
+fits a terminal, `to_markdown()` and `to_html()` (one self-contained file with the state
+graph as inline SVG) are for documents. Building a report imports neither mujoco, numpy
+nor matplotlib. The JSON's keys: docs/analysis.md, "`primdsl report`".
 """
 from __future__ import annotations
 

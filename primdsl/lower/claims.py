@@ -1,14 +1,11 @@
 """Primitive actions -> claims on finger axes, in the task frame and from the face geometry.
 
 A claim says what one axis of one finger does and whether it is *strong* (the point of
-the primitive: Press's force along the normal) or *weak* (a default the primitive does
-not care about: Press holds the tangential axes). Claims of one functional finger group
-(joined by ',') merge: weak yields to strong, equal strong claims agree, and two strong
-claims that differ are an error naming both primitive actions (M001).
-
-`lower_action` looks the primitive's lowering up (`primdsl.lowerings.LOWERINGS`) and
-calls its function with a `Context` (the `LowerContext` of `primdsl.lowerings`); the
-lowerings themselves are the modules of that package.
+the primitive) or *weak* (a default it does not care about); claims of one functional
+finger group merge, and two strong claims that differ are M001. `lower_action` looks the
+primitive's lowering up (`primdsl.lowerings.LOWERINGS`) and calls its function with a
+`Context` (the `LowerContext` of `primdsl.lowerings`). How claims merge:
+docs/language.md, "Hybrid specifications".
 """
 from __future__ import annotations
 

@@ -2,14 +2,10 @@
 
 This is what `primdsl compile --emit program` prints and what the interpreter runs.
 Every value is SI (m, N, s, rad, kg). Each `PState` gives every finger axis exactly one
-mode (`p`, `f` or `i`), the hand's motion if any, the runtime activities (the search
-recorder, the insert dither), what to sense at entry and exit, the guards watched
-every tick, the completion condition, and the exits tried in order on completion.
-Each state keeps the span of the source it came from, so a failure can point at it.
-
-Expressions are evaluated by the interpreter when a state is entered (setpoints) or
-every tick (conditions): constants, parameters folded to SI, sensed values, results
-of primitives, and measurements of the fingertips.
+mode (`p`, `f` or `i`), the hand's motion, the runtime activities, what to sense at entry
+and exit, the guards watched every tick, the completion condition and the exits tried in
+order, and keeps the span of its source so a failure can point at it. Expressions are
+evaluated by the interpreter when a state is entered (setpoints) or every tick (conditions).
 """
 from __future__ import annotations
 

@@ -3,13 +3,10 @@
 For tests, dry runs, and as the model for a real driver: `ScriptedBackend` implements
 the `primdsl.backend.Backend` protocol with no physics. Every commanded position is
 reached at once; a finger in force mode stays where it is. What the fingertips *feel*
-comes from a `Story`: readings per program state (which visit, how long after entry),
-and search profiles (the concavo-convex force of a stroke, with gaps at given places).
-
-`default_story(program)` writes a story that takes every state's first way forward:
-it fires the first watch guard that leads on (not to a failure) where a state cannot
-finish by itself, and makes every force condition of a state's completion and exits
-true. Stories in TOML files override it (`load_story`, in `primdsl.runtime.story_file`).
+comes from a `Story`: readings per program state and search profiles (the
+concavo-convex force of a stroke, with gaps at given places). `default_story(program)`
+takes every state's first way forward; stories in TOML files override it (`load_story`,
+in `primdsl.runtime.story_file`; docs/stories.md).
 """
 from __future__ import annotations
 

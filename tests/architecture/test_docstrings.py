@@ -23,11 +23,23 @@ ENTRY_POINT_GROUPS = {"primdsl.commands", "primdsl.scenes", "primdsl.backends", 
                       "primdsl.activities"}
 #: a path after one of these is a file the command writes
 OUTPUT_OPTIONS = ("--out ", "--json ", "-o ", "--save ", "--crashes ", "writes ", "written to `", "writes `", "writes into ")
-MODULE_DOCSTRING_LINES = 30
+#: a module docstring says what the module is for in a few lines; the details are in docs/
+MODULE_DOCSTRING_LINES = 10
 #: modules whose docstring is the reference of a format or protocol (kept whole on purpose)
 LONG_ON_PURPOSE: set[str] = set()
-#: being rewritten on other branches; their docstrings are shortened when those land
-PENDING: set[str] = set()
+#: being rewritten on other branches; their docstrings are shortened when those land, and
+#: each leaves this set then (a file here that is already short fails below)
+PENDING: set[str] = {
+    "primdsl/backend.py",
+    "primdsl/runtime/interpreter.py",
+    "primdsl/sim/rig.py",
+    "primdsl/sim/scenes/data.py",
+    "primdsl/sim/scenes/towel_kit.py",
+    "primdsl/sim/scenes/cap_kit.py",
+    "primdsl/sim/articulated/backend.py",
+    "primdsl/sim/articulated/model.py",
+    "primdsl/sim/articulated/reachability.py",
+}
 
 
 def _sources() -> list[Path]:
@@ -95,14 +107,24 @@ def test_paths_in_the_docs_exist() -> None:
     assert wrong == []
 
 
-def test_module_docstrings_are_short() -> None:
-    long = []
+def _module_docstring_lines() -> dict[str, int]:
+    out = {}
     for source in sorted((ROOT / "primdsl").rglob("*.py")):
         doc = ast.get_docstring(ast.parse(source.read_text(encoding="utf-8")))
-        rel = str(source.relative_to(ROOT))
-        if doc and doc.count("\n") + 1 > MODULE_DOCSTRING_LINES and rel not in LONG_ON_PURPOSE | PENDING:
-            long.append(f"{rel}: {doc.count(chr(10)) + 1} lines")
+        out[source.relative_to(ROOT).as_posix()] = doc.count("\n") + 1 if doc else 0
+    return out
+
+
+def test_module_docstrings_are_short() -> None:
+    long = [f"{rel}: {n} lines" for rel, n in _module_docstring_lines().items()
+            if n > MODULE_DOCSTRING_LINES and rel not in LONG_ON_PURPOSE | PENDING]
     assert long == []
+
+
+def test_the_exceptions_are_still_needed() -> None:
+    lines = _module_docstring_lines()
+    stale = sorted(rel for rel in LONG_ON_PURPOSE | PENDING if lines.get(rel, 0) <= MODULE_DOCSTRING_LINES)
+    assert stale == [], "short (or gone) now: take them out of LONG_ON_PURPOSE / PENDING"
 
 
 def _tracked() -> list[Path]:

@@ -2,14 +2,11 @@
 
 A lowering emits a `P.Activity` of some kind (``search``, ``insert``); `ACTIVITIES` maps
 the kind to an `ActivityType` whose `start(driver, activity)` the interpreter calls on
-entering the state, giving it an `AxisDriver` (the readings, and the few changes an
-activity may make to its axes: see `base`). The running activity `tick()`s every
-period and `finish()`es when the state is left. A kind with no activity is an error
-when the program is compiled (K009, `check_activities`).
-
-A package adds one with `register_activity(ActivityType(...))`, or by naming an
-`ActivityType` in the entry-point group ``primdsl.activities`` (loaded when its kind is
-first looked up).
+entering the state with an `AxisDriver` (see `base`); the running activity `tick()`s every
+period and `finish()`es when the state is left. A kind with no activity is an error when
+the program is compiled (K009, `check_activities`). A package adds one with
+`register_activity(ActivityType(...))` or through the entry-point group
+``primdsl.activities``; docs/architecture.md, "Adding a primitive and its lowering".
 """
 from __future__ import annotations
 

@@ -2,14 +2,10 @@
 one worker, which is also the one that can open the viewer).
 
 Each worker is a process of its own (``forkserver`` where the platform has it, else
-``spawn``; never ``fork``) that ignores Ctrl-C (the parent stops it), builds a plan per
-`TrialSpec` it is sent and runs one trial at a time, with the next one already waiting
-in its pipe while there are more jobs than workers. A worker whose trial runs
-`hard_limit` seconds of wall time (default: the wall limit plus half of it, at least 10 s
-more) is killed: its trial is a ``wall_limit`` failure; a worker that dies (a crash in C)
-makes its trial a ``harness_error`` naming the exit code. Either way the job waiting
-behind it runs again and a new worker takes its place; a worker that cannot build its
-plan raises `EngineError`.
+``spawn``; never ``fork``) that builds a plan per `TrialSpec` it is sent and runs one
+trial at a time. A worker past `hard_limit` seconds of wall time is killed (a
+``wall_limit`` failure) and one that dies makes its trial a ``harness_error``; a new
+worker takes its place. docs/reliability.md, "Trial sweeps", says what each case gives.
 """
 from __future__ import annotations
 
