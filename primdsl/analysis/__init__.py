@@ -1,9 +1,9 @@
 """The hand analysis: Table I, constraint states, hand requirements, feasibility, reports.
 
-Every function takes a checked `Document` (`primdsl.load` / `loads` / `check_states`; a
-document with errors raises `CheckError`): `table_one`, `constraint_states`,
-`requirements`, `feasibility`, `feasibility_all`, `hand_mapping`, `report`, `task_graph`
-(with `to_dot`, `to_mermaid`, `to_svg`) and `choose_alternative`; docs/analysis.md, "API".
+`table_one`, `constraint_states`, `requirements`, `feasibility`, `feasibility_all`,
+`hand_mapping`, `report`, `task_graph` (with `to_dot`, `to_mermaid`, `to_svg`) and
+`choose_alternative`; those that take a document take a checked `Document` (a document with
+errors raises `CheckError`). Their signatures: docs/analysis.md, "API".
 Modules are named apart from the functions (`derivation`, `matching`, `reports`), so
 importing a module never hides a function. Names load on first use, so importing this
 package costs nothing; the report path never imports mujoco, numpy or matplotlib.

@@ -2,7 +2,7 @@
 
 `sim_mapping(doc, profile)` is `primdsl.analysis.hand_mapping`'s answer (hand frame = task
 frame); `hand_spec(profile, mapping, task_fingers, requirements)` gives per task finger
-what the hand gives it (`MappedFinger`: its task axes, rigid on the palm or not), and the
+what the hand gives it (`MappedFinger`: its task axes, none when rigid on the palm), and the
 scene kit's ``make_hand(spec)`` (`primdsl.sim.scenes`) returns the `SimHand`. A
 `HandSpec` builds what the mapping promised: docs/hands.md, "The simulated hand", gives
 the rules. This module imports neither mujoco nor numpy.
