@@ -394,6 +394,8 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         g.solimp = list(gains.tip_solimp) + [0.5, 2.0]
         g.condim = 3
         g.friction = [f.friction, 0.005, 0.0001]
+        # the rig's collision bits: bit 2 is the scene geoms only fingertips touch (the towels' flap boxes)
+        g.contype, g.conaffinity = int(g.contype) | 3, int(g.conaffinity) | 3
         tip_geoms[f.name] = PREFIX + g.name
         # the control point, in the tip body's frame
         bx, bm = cdata.xpos[m.tip_body], cdata.xmat[m.tip_body].reshape(3, 3)

@@ -181,8 +181,11 @@ class TowelScene:
         m_top = model.body_mass[self._top_ids]
         self._top_w = m_top / m_top.sum()
         self._top_geoms = {g for g in range(model.ngeom) if model.geom_bodyid[g] in set(self._top_ids)}
+        # the fingertips: the geoms outside the stack that collide with its flap boxes (only
+        # fingertips do: collision bit 2, the rig's and an articulated hand's tips)
+        towel_bodies = set(self._slab_ids.tolist()) | set(self._flap_ids.tolist())
         self._tip_geoms = {g for g in range(model.ngeom)
-                           if (model.geom(g).name or "").startswith("tip_")}
+                           if int(model.geom_conaffinity[g]) & 2 and int(model.geom_bodyid[g]) not in towel_bodies}
         self._fold_ids = np.array([model.geom(f"towel{k}_fold").id for k in range(n)])
         self._radius = np.array(self.params.thicknesses) / 2
         for _ in range(int(round(SETTLE_TIME / model.opt.timestep))):
