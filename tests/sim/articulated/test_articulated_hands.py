@@ -257,3 +257,30 @@ def test_a_model_with_its_own_fingertip_force_sensors_uses_them():
             mujoco.mj_contactForce(m, d, k, f6)
             pushed += f6[0]
     assert 0.8 < pushed < 1.2  # the physics: the tip pushes the table with about the command
+
+
+def test_an_articulated_fingertip_lands_on_a_towel_flap_and_holds_it():
+    """The tips collide with the geoms only fingertips touch (the flap boxes, collision bit 2),
+    as the rig's do, and the towel scene counts them as fingertips for its `held` verdict."""
+    p = _plan("towel_picking.prim", HANDS["allegro"], tip_sensors=True)
+    k = p.scene.kit()
+    scene = k.make_scene(0)
+    be = ArticulatedBackend(scene, k.make_hand(p.spec), p.hand_path, joints(p.hand_path), 0,
+                            tip_sensors=True, plane=p.program.plane)
+    m, d = be.model, be.data
+    be.start()
+    assert not scene.held(m, d)
+    x, _, z = be.position("f1")
+    be.command("f1", "x", AxisCommand("p", position=x, velocity=0.1, goal=0.025))  # over the flap
+    for _ in range(400):
+        be.step()
+    be.command("f1", "z", AxisCommand("p", position=z, velocity=-0.04, goal=-0.05))
+    for _ in range(1500):
+        be.step()
+        if be.force("f1")[2] < -0.3:
+            break
+    tip = m.geom(be.layout.tip_geoms["f1"]).id
+    touched = {m.geom(int(c.geom2 if c.geom1 == tip else c.geom1)).name
+               for c in d.contact[:d.ncon] if tip in (c.geom1, c.geom2)}
+    assert any(n.endswith("_flapbox") for n in touched), touched
+    assert scene.held(m, d)
