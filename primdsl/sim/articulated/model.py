@@ -289,6 +289,56 @@ def _park_angle(child: mujoco.MjModel, j: int, finger: bool) -> float:
     return min(max(0.0, lo), hi)
 
 
+#: the fractions of its range an unused finger's flexion joints are tried at, most curled first
+PARK_STEPS = (PARK_FRACTION, 0.6, 0.3, 0.0)
+
+
+def _park_clear(child: mujoco.MjModel, data: mujoco.MjData, posture: dict[int, float],
+                fingers: dict[str, list[int]], unused: set[str]) -> dict[int, float]:
+    """Park angles of the unused fingers (joint id -> angle) such that no parked finger
+    overlaps a finger: an unused finger whose bodies overlap those of a finger, itself
+    included (the Shadow's ring and little fingers, curled to `PARK_FRACTION`, press into
+    each other with kilonewtons), is uncurled step by step (`PARK_STEPS`), the deepest
+    overlap first. A finger touching the palm (the Allegro's thumb tip) is left as it is."""
+    posture = dict(posture)
+    owner: dict[int, str] = {}
+    for name, js in fingers.items():
+        tops = {int(child.jnt_bodyid[j]) for j in js}
+        for b in range(child.nbody):
+            if _under(child, b, tops):
+                owner[b] = name
+    step = {name: 0 for name in unused}
+    for _ in range(len(PARK_STEPS) * max(1, len(unused))):
+        _set_posture(child, data, posture)
+        mujoco.mj_forward(child, data)
+        depth: dict[str, float] = {}
+        for i in range(data.ncon):
+            c = data.contact[i]
+            a, b = (owner.get(int(child.geom_bodyid[g])) for g in (c.geom1, c.geom2))
+            if c.dist >= 0 or a is None or b is None:
+                continue
+            for name in sorted({a, b}):
+                if name in unused and step[name] + 1 < len(PARK_STEPS):
+                    depth[name] = max(depth.get(name, 0.0), -float(c.dist))
+        if not depth:
+            break
+        name = max(sorted(depth), key=depth.__getitem__)  # a tie: the first name
+        step[name] += 1
+        for j in fingers[name]:
+            if child.jnt_limited[j]:
+                posture[j] = nominal_angle(*child.jnt_range[j], PARK_STEPS[step[name]])
+    return {j: posture[j] for name in unused for j in fingers[name]}
+
+
+def _under(child: mujoco.MjModel, body: int, tops: set[int]) -> bool:
+    """Whether `body` is one of `tops` or below one of them."""
+    while body > 0:
+        if body in tops:
+            return True
+        body = int(child.body_parentid[body])
+    return False
+
+
 def _spec_geom(child_spec: mujoco.MjSpec, child: mujoco.MjModel, geom: int):
     """The spec's geom of compiled geom id `geom` (by name, else by its rank in its body)."""
     name = child.geom(geom).name
@@ -326,6 +376,9 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
     nominal = {j: nominal_angle(*child.jnt_range[j], NOMINAL_FRACTION) if child.jnt_limited[j] else 0.0 for j in hinge}
     finger_of_profile = {child.joint(j).id for js in finger_joints.values() for j in js}
     park_ids = {j: _park_angle(child, j, j in finger_of_profile) for j in hinge if j not in used_joints}
+    ids = {name: [child.joint(j).id for j in js] for name, js in finger_joints.items()}
+    unused = {name for name, js in ids.items() if not used_joints & set(js)}
+    park_ids.update(_park_clear(child, cdata, {**nominal, **park_ids}, ids, unused))
     # the mount: tips at the nominal posture (model frame) against the homes (palm frame)
     _set_posture(child, cdata, {**nominal, **park_ids})
     tips, radii, axes = {}, {}, {}

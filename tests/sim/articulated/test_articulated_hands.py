@@ -257,3 +257,42 @@ def test_a_model_with_its_own_fingertip_force_sensors_uses_them():
             mujoco.mj_contactForce(m, d, k, f6)
             pushed += f6[0]
     assert 0.8 < pushed < 1.2  # the physics: the tip pushes the table with about the command
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_parked_fingers_do_not_press_into_other_fingers(name):
+    """The unused fingers are parked curled, but uncurled where they would overlap a finger
+    (the Shadow's ring and little fingers at 90 % of their range press into each other with
+    kilonewtons); a parked finger may rest on the palm."""
+    from primdsl.sim.articulated.model import PARK_FRACTION, nominal_angle
+
+    path = HANDS[name]
+    scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
+    be = backend(scene, (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+                         SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06))), path)
+    m, d = be.model, be.data
+    owner = {}
+    for f in import_mjcf(path).fingers:
+        tops = {m.body(m.jnt_bodyid[m.joint("hand/" + j).id]).id for j in f.joints}
+        for b in range(m.nbody):
+            a = b
+            while a > 0 and a not in tops:
+                a = int(m.body_parentid[a])
+            if a > 0:
+                owner[b] = f.name
+    be.start()
+    for _ in range(100):
+        be.step()
+    f6 = np.zeros(6)
+    worst = 0.0
+    for i in range(d.ncon):
+        c = d.contact[i]
+        a, b = (owner.get(int(m.geom_bodyid[g])) for g in (c.geom1, c.geom2))
+        if a is not None and b is not None:
+            mujoco.mj_contactForce(m, d, i, f6)
+            worst = max(worst, float(f6[0]))
+    assert worst < 5.0, f"parked fingers press on fingers with {worst:.0f} N"
+    curled = [j for j, q in be.layout.park.items()
+              if m.jnt_limited[m.joint(j).id] and abs(q - nominal_angle(*m.jnt_range[m.joint(j).id], PARK_FRACTION)) < 1e-9
+              and nominal_angle(*m.jnt_range[m.joint(j).id], PARK_FRACTION) != 0.0]
+    assert curled, "no parked joint is curled any more"
