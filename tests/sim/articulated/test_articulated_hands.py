@@ -257,3 +257,69 @@ def test_a_model_with_its_own_fingertip_force_sensors_uses_them():
             mujoco.mj_contactForce(m, d, k, f6)
             pushed += f6[0]
     assert 0.8 < pushed < 1.2  # the physics: the tip pushes the table with about the command
+
+
+def test_an_articulated_fingertip_lands_on_a_towel_flap_and_holds_it():
+    """The tips collide with the geoms only fingertips touch (the flap boxes, collision bit 2),
+    as the rig's do, and the towel scene counts them as fingertips for its `held` verdict."""
+    p = _plan("towel_picking.prim", HANDS["allegro"], tip_sensors=True)
+    k = p.scene.kit()
+    scene = k.make_scene(0)
+    be = ArticulatedBackend(scene, k.make_hand(p.spec), p.hand_path, joints(p.hand_path), 0,
+                            tip_sensors=True, plane=p.program.plane)
+    m, d = be.model, be.data
+    be.start()
+    assert not scene.held(m, d)
+    x, _, z = be.position("f1")
+    be.command("f1", "x", AxisCommand("p", position=x, velocity=0.1, goal=0.025))  # over the flap
+    for _ in range(400):
+        be.step()
+    be.command("f1", "z", AxisCommand("p", position=z, velocity=-0.04, goal=-0.05))
+    for _ in range(1500):
+        be.step()
+        if be.force("f1")[2] < -0.3:
+            break
+    tip = m.geom(be.layout.tip_geoms["f1"]).id
+    touched = {m.geom(int(c.geom2 if c.geom1 == tip else c.geom1)).name
+               for c in d.contact[:d.ncon] if tip in (c.geom1, c.geom2)}
+    assert any(n.endswith("_flapbox") for n in touched), touched
+    assert scene.held(m, d)
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_parked_fingers_do_not_press_into_other_fingers(name):
+    """The unused fingers are parked curled, but uncurled where they would overlap a finger
+    (the Shadow's ring and little fingers at 90 % of their range press into each other with
+    kilonewtons); a parked finger may rest on the palm."""
+    from primdsl.sim.articulated.model import PARK_FRACTION, nominal_angle
+
+    path = HANDS[name]
+    scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
+    be = backend(scene, (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+                         SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06))), path)
+    m, d = be.model, be.data
+    owner = {}
+    for f in import_mjcf(path).fingers:
+        tops = {m.body(m.jnt_bodyid[m.joint("hand/" + j).id]).id for j in f.joints}
+        for b in range(m.nbody):
+            a = b
+            while a > 0 and a not in tops:
+                a = int(m.body_parentid[a])
+            if a > 0:
+                owner[b] = f.name
+    be.start()
+    for _ in range(100):
+        be.step()
+    f6 = np.zeros(6)
+    worst = 0.0
+    for i in range(d.ncon):
+        c = d.contact[i]
+        a, b = (owner.get(int(m.geom_bodyid[g])) for g in (c.geom1, c.geom2))
+        if a is not None and b is not None:
+            mujoco.mj_contactForce(m, d, i, f6)
+            worst = max(worst, float(f6[0]))
+    assert worst < 5.0, f"parked fingers press on fingers with {worst:.0f} N"
+    curled = [j for j, q in be.layout.park.items()
+              if m.jnt_limited[m.joint(j).id] and abs(q - nominal_angle(*m.jnt_range[m.joint(j).id], PARK_FRACTION)) < 1e-9
+              and nominal_angle(*m.jnt_range[m.joint(j).id], PARK_FRACTION) != 0.0]
+    assert curled, "no parked joint is curled any more"
