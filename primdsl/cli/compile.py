@@ -36,7 +36,7 @@ def run(args) -> int:
     model = hand is not None and str(hand).lower().endswith((".xml", ".mjcf"))
     if model:  # an MJCF hand as the articulated simulation offers it (arm, added sensors)
         from primdsl.hands import ProfileError
-        from primdsl.sim.articulated.profile import simulated_profile
+        from primdsl.sim.articulated.simulated import simulated_profile
         from primdsl.sim.hands import load_hand
 
         try:

@@ -29,7 +29,7 @@ def configure(r) -> None:
 def load_hands(paths: list[str], all_hands: bool, tip_sensors: bool = False) -> tuple[list, list[str]]:
     """(profiles, problems): `--hand` files (TOML profiles or MJCF models), shipped profile
     names (`fig6_minimal`) and `--all-hands`; with `tip_sensors` an MJCF model is the
-    profile the articulated simulation offers (`primdsl.sim.articulated.profile`)."""
+    profile the articulated simulation offers (`primdsl.sim.articulated.simulated`)."""
     from primdsl.analysis.matching import resolve_hand
     from primdsl.hands import ProfileError, load_profiles
 
@@ -44,7 +44,7 @@ def load_hands(paths: list[str], all_hands: bool, tip_sensors: bool = False) -> 
         try:
             profile = resolve_hand(path)  # a TOML profile, an MJCF model or a shipped name
             if tip_sensors and str(path).lower().endswith((".xml", ".mjcf")):
-                from primdsl.sim.articulated.profile import simulated_profile
+                from primdsl.sim.articulated.simulated import simulated_profile
 
                 profile = simulated_profile(profile, tip_sensors=True)
             profiles.append(profile)

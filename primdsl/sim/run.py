@@ -85,7 +85,7 @@ def plan(task: "str | Path | Document", hand: str | Path, scene: str | None = No
     `tip_sensors` adds a fingertip force sensor to every finger that has none (the
     profile the analysis sees says so)."""
     from primdsl import api
-    from primdsl.sim.articulated.profile import is_model, sensor_finger_names, simulated_profile
+    from primdsl.sim.articulated.simulated import is_model, sensor_finger_names, simulated_profile
 
     doc = api.load(task, overrides=overrides) if isinstance(task, (str, Path)) else task
     p = Plan(str(doc.path), doc, str(hand), options={"rig": rig, "tip_sensors": tip_sensors})

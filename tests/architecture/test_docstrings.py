@@ -37,7 +37,7 @@ PENDING: set[str] = {
     "primdsl/sim/scenes/towel_kit.py",
     "primdsl/sim/scenes/cap_kit.py",
     "primdsl/sim/articulated/backend.py",
-    "primdsl/sim/articulated/model.py",
+    "primdsl/sim/articulated/mount.py",
     "primdsl/sim/articulated/reachability.py",
 }
 

@@ -123,17 +123,14 @@ ONE_JOB_AT_LAYERS: dict[str, set[str]] = {
     "base.py": {"primdsl/lowerings/base.py", "primdsl/runtime/activities/base.py"},
     "backend.py": {"primdsl/backend.py", "primdsl/sim/backend.py", "primdsl/sim/articulated/backend.py"},
 }
-#: being renamed on another branch (it is the articulated simulation's profile, not the schema)
-RENAME_PENDING = {"primdsl/sim/articulated/profile.py"}
 
 
 def test_no_two_modules_of_one_name_do_different_jobs() -> None:
     by_name: dict[str, set[str]] = defaultdict(set)
     for path in PACKAGE.rglob("*.py"):
         rel = path.relative_to(ROOT).as_posix()
-        if path.name != "__init__.py" and rel not in RENAME_PENDING:
+        if path.name != "__init__.py":
             by_name[path.name].add(rel)
     shared = {name: paths for name, paths in by_name.items() if len(paths) > 1}
     assert shared == {name: paths for name, paths in ONE_JOB_AT_LAYERS.items() if name in shared}
     assert set(shared) == set(ONE_JOB_AT_LAYERS)  # a name that is no longer shared leaves the table
-    assert [p for p in sorted(RENAME_PENDING) if not (ROOT / p).exists()] == []  # renamed: leaves the set

@@ -1,7 +1,7 @@
 """`ArticulatedBackend`: the `primdsl.backend.Backend` protocol on an MJCF hand model's own
 bodies, with task-space hybrid control per finger.
 
-The model is built by `primdsl.sim.articulated.model.build_articulated`; ramps, dithers,
+The model is built by `primdsl.sim.articulated.mount.build_articulated`; ramps, dithers,
 HAND, noise and the channel bookkeeping are `MujocoBackend`'s code. Per finger axis (task
 frame): p axes by operational-space control (site actuators through the fingertip
 Jacobian, stiffness and damping scaled by the effective mass Lambda), f axes by the
@@ -26,7 +26,7 @@ from primdsl.sim.backend import _F, MujocoBackend, TraceHook
 from primdsl.sim.rig import RigGains
 from primdsl.sim.scene import Scene, SimHand
 
-from .model import PREFIX, ArticulatedLayout, build_articulated
+from .mount import PREFIX, ArticulatedLayout, build_articulated
 
 
 @record(kw_only=False)

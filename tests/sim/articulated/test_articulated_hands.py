@@ -291,7 +291,7 @@ def test_parked_fingers_do_not_press_into_other_fingers(name):
     """The unused fingers are parked curled, but uncurled where they would overlap a finger
     (the Shadow's ring and little fingers at 90 % of their range press into each other with
     kilonewtons); a parked finger may rest on the palm."""
-    from primdsl.sim.articulated.model import PARK_FRACTION, nominal_angle
+    from primdsl.sim.articulated.mount import PARK_FRACTION, nominal_angle
 
     path = HANDS[name]
     scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
