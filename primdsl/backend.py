@@ -34,9 +34,11 @@ def ramp(start: float, rate: float, times: float, goal: float | None) -> float:
     return x
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class AxisCommand:
-    """The setpoint of one finger axis for the coming control periods.
+    """The setpoint of one finger axis for the coming control periods (made anew for each
+    command and never changed after: not frozen, because a frozen record costs four times
+    as much to make, and the interpreter makes one for every command it sends).
 
     mode ``"p"``: track `position` (with `velocity` as feed-forward).
     mode ``"f"``: apply `force` along the axis.

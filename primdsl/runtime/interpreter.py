@@ -394,6 +394,7 @@ class Interpreter:
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
         self.deadline = self.t + (st.timeout if st.timeout is not None else (2 * longest + 2.0 if longest is not None else DEFAULT_TIMEOUT))
+        self._decide_now = self._decider()
 
     def _start_activity(self, a: P.Activity):
         kind = find_activity(a.kind)
@@ -580,17 +581,22 @@ class Interpreter:
                 g = None  # the sum changes course when either arrives: sent again then
             ax.last = x
             ax.sent = (x, v, g, tick)
-            wave = {}
-            dither = dithers.get((f, a))
-            if dither is not None:
-                amp, freq, t0 = dither
-                phase = 2 * math.pi * freq * (t - t0)
-                if ramps:
-                    wave = {"dither": amp, "dither_frequency": freq, "dither_phase": phase}
-                else:  # the backend holds what it gets: the dither is sent period by period
-                    extra = amp * math.sin(phase)
-                    x += extra
-                    g = None if g is None else g + extra
+            dither = dithers.get((f, a)) if dithers else None
+            if dither is None:
+                if ax.mode == "p":
+                    command(f, a, AxisCommand("p", x, v, goal=g))
+                else:
+                    command(f, a, AxisCommand("i", x, v, ax.force, ax.k, ax.d, ax.m, g))
+                continue
+            amp, freq, t0 = dither
+            phase = 2 * math.pi * freq * (t - t0)
+            if ramps:
+                wave = {"dither": amp, "dither_frequency": freq, "dither_phase": phase}
+            else:  # the backend holds what it gets: the dither is sent period by period
+                wave = {}
+                extra = amp * math.sin(phase)
+                x += extra
+                g = None if g is None else g + extra
             if ax.mode == "p":
                 command(f, a, AxisCommand("p", position=x, velocity=v, goal=g, **wave))
             else:
@@ -635,15 +641,15 @@ class Interpreter:
             self.enter(self.prog.initial)
             clear_p, clear_f = self._pcache.clear, self._fcache.clear
             be_time, be_step = self.be.time, self.be.step
-            decide, command_all = self._decide, self._command_all
+            command_all = self._command_all
             on_tick, wall_limit, max_time = self.on_tick, self.wall_limit, self.max_time
             while True:
                 clear_p()
                 clear_f()
-                self.t = be_time()
+                t = self.t = be_time()
                 for act in self.acts:
                     act.tick()
-                nxt = decide()
+                nxt = self._decide_now(t)
                 hops = 0
                 while nxt is not None:
                     hops += 1
@@ -658,7 +664,7 @@ class Interpreter:
                     self._finish_activities()
                     self.enter(nxt)
                     nxt = self._decide(fresh=True)
-                if self._send_all or self.t >= self._next or self._dirty:
+                if self._send_all or t >= self._next or self._dirty:
                     command_all()
                 if on_tick is not None:
                     on_tick(self)
@@ -702,18 +708,48 @@ class Interpreter:
         if fresh and self.cur.role != "transition" and self.acts:
             return None
         if self.done():
-            for act in self.acts:
-                act.finish()
-            self.acts = []
-            # senses at end first, so exits can use them
-            for s in self.cur.senses:
-                if s.at == "end":
-                    self.values[s.name] = self.compile(s.value)()
-            for g, cond in self.exits:
-                if cond():
-                    return self._leave(g, g.target, "exit", sensed=True)
-            return self._leave(None, "no_way_out", "exit", sensed=True)
+            return self._finish_state()
         return None
+
+    def _decider(self) -> Callable[[float], str | None]:
+        """`_decide` of the state just entered, for the loop: its guards, deadline and done
+        test bound once (`t` is the period's time), the same tests in the same order."""
+        watch, done, limit = self.watch, self.done, self.deadline + 1e-9
+        leave, finish, target = self._leave, self._finish_state, self.cur.timeout_target
+        if not watch:
+            def decide(t: float) -> str | None:
+                if t > limit:
+                    return leave(None, target, "timeout")
+                if done():
+                    return finish()
+                return None
+            return decide
+
+        def decide_watched(t: float) -> str | None:
+            for g, cond in watch:
+                if cond():
+                    return leave(g, g.target, "watch")
+            if t > limit:
+                return leave(None, target, "timeout")
+            if done():
+                return finish()
+            return None
+
+        return decide_watched
+
+    def _finish_state(self) -> str:
+        """The state is done: end its activities, sense `at end`, take the first exit that holds."""
+        for act in self.acts:
+            act.finish()
+        self.acts = []
+        # senses at end first, so exits can use them
+        for s in self.cur.senses:
+            if s.at == "end":
+                self.values[s.name] = self.compile(s.value)()
+        for g, cond in self.exits:
+            if cond():
+                return self._leave(g, g.target, "exit", sensed=True)
+        return self._leave(None, "no_way_out", "exit", sensed=True)
 
 
 class _Driver:

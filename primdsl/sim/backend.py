@@ -28,6 +28,22 @@ _MODE_CHAR = "pfi"
 TraceHook = Callable[[dict], None]
 
 
+def _arrival(x: float, dx: float, goal: float | None) -> float:
+    """The first period k >= 1 in which ``ramp(x, dx, k, goal)`` is the goal (inf without
+    one): `ramp` is monotonic in k, so it is found from an estimate with a few calls of it."""
+    if goal is None or not dx:
+        return math.inf
+    k = (goal - x) / dx
+    if not k < 1e15:  # pragma: no cover - a ramp of more than 1e15 periods never arrives
+        return math.inf
+    k = max(1, int(k))
+    while k > 1 and ramp(x, dx, k - 1, goal) == goal:
+        k -= 1
+    while ramp(x, dx, k, goal) != goal:
+        k += 1
+    return k
+
+
 class MujocoBackend:
     """A `Backend` on a MuJoCo scene; see the module docstring for the realisation rules."""
 
@@ -96,6 +112,8 @@ class MujocoBackend:
         self._viewer = self._open_viewer() if view else None
         self._realtime = realtime
         self._wall0 = 0.0
+        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step)  # start() looks again
+        self._watched = self.trace is not None or self._viewer is not None
 
     # ----------------------------------------------------------------- setup
     def _setup_channels(self) -> None:
@@ -146,8 +164,9 @@ class MujocoBackend:
         for name, sname in self.layout.tip_sensors.items():
             self._sensor_adr[name] = int(m.sensor_adr[m.sensor(sname).id]) + 1  # skip "found"
         self._geom_id = {n: m.geom(g).id for n, g in self.layout.tip_geoms.items()}
-        # a sensing finger -> (address of its force in sensordata, its offset in a row of the noise)
-        self._read = {n: (adr, 3 * self._finger_index[n]) for n, adr in self._sensor_adr.items() if self._sensing.get(n)}
+        # a sensing finger -> (a view of its force in sensordata, its offset in a row of the noise)
+        self._read = {n: (d.sensordata[adr:adr + 3], 3 * self._finger_index[n])
+                      for n, adr in self._sensor_adr.items() if self._sensing.get(n)}
         self._gain = m.actuator_gainprm
         self._bias = m.actuator_biasprm
         self._ctrl_pos = d.ctrl[a0:a0 + nc]
@@ -202,6 +221,9 @@ class MujocoBackend:
         self._last_time = self._t0
         self._now = 0.0
         self._wall0 = _time.perf_counter()
+        # looked up once a run: the scene's hooks and mj_step as they are now
+        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step)
+        self._watched = self.trace is not None or self._viewer is not None
 
     def command(self, finger: str, axis: str, cmd: AxisCommand) -> None:
         route = self._route.get((finger, axis))
@@ -262,8 +284,10 @@ class MujocoBackend:
             amp = cmd.dither
             if amp:
                 self._ctrl_pos[i] = x + amp * math.sin(cmd.dither_phase)
-            ramps[i] = [x, v * dt, None if g is None or not v else g - base, 0, ff,
-                        amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase]
+            dx = v * dt
+            goal = None if g is None or not v else g - base
+            ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
+                        _arrival(x, dx, goal)]
         elif i in ramps:
             del ramps[i]
         if code != self._mode[i] or K != self._K[i] or damp != self._D[i]:
@@ -275,7 +299,8 @@ class MujocoBackend:
 
     def _advance_ramps(self) -> None:
         """`AxisCommand.setpoint` for every channel on a ramp or a dither, from the
-        precomputed rows of `_ramps` (it runs every period): the ramp by `ramp`."""
+        precomputed rows of `_ramps` (it runs every period): before the period `_arrival`
+        found, the ramp's ``start + rate * times`` as `ramp` computes it, from then on its goal."""
         ramps, pos = self._ramps, self._ctrl_pos
         ended = None
         for i, r in ramps.items():
@@ -284,17 +309,16 @@ class MujocoBackend:
             if not n:
                 continue  # the period it was sent in runs at the commanded target
             dx = r[1]
-            if dx:
-                g = r[2]
-                x = ramp(r[0], dx, n, g)
-                if x == g:
-                    r[0] = g  # arrived: hold there
-                    r[1] = 0.0
-                    self._ctrl_mot[i] -= r[4]
-                    if not r[5]:
-                        ended = [i] if ended is None else [*ended, i]
-            else:
+            if not dx:
                 x = r[0]
+            elif n < r[8]:
+                x = r[0] + dx * n
+            else:  # arrived: hold there
+                x = r[0] = r[2]
+                r[1] = 0.0
+                self._ctrl_mot[i] -= r[4]
+                if not r[5]:
+                    ended = [i] if ended is None else [*ended, i]
             if r[5]:
                 x += r[5] * math.sin(r[7] + r[6] * n)
             pos[i] = x
@@ -303,41 +327,42 @@ class MujocoBackend:
                 del ramps[i]
 
     def step(self) -> None:
-        d = self.data
         if self._ramps:
             self._advance_ramps()
-        m, scene = self.model, self.scene
+        m, d = self.model, self.data
         if self._one_step:
-            scene.before_step(m, d)
-            mujoco.mj_step(m, d)
-            scene.after_step(m, d)
+            before, after, mj_step = self._hooks
+            before(m, d)
+            mj_step(m, d)
+            after(m, d)
         else:
             self._substeps(m, d)
-        self._steps += 1
+        n = self._steps = self._steps + 1
         t = d.time
         if not t > self._last_time:  # MuJoCo resets the state on bad qpos/qvel/qacc
             raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
                                "(bad accelerations)", kind="simulation_unstable")
         self._last_time = t
         self._now = t - self._t0
-        if not self._steps % self._check_every:
+        if not n % self._check_every:
             self._check_speed(t)
-        if self.trace is not None:
-            self.trace(self.tick_record())
-        if self._viewer is not None:
-            self._sync_viewer()
+        if self._watched:
+            if self.trace is not None:
+                self.trace(self.tick_record())
+            if self._viewer is not None:
+                self._sync_viewer()
 
     def _substeps(self, m, d) -> None:
-        scene, step = self.scene, mujoco.mj_step
+        before, after, step = self._hooks
         for _ in range(self._nsub):
-            scene.before_step(m, d)
+            before(m, d)
             if self._time_physics:
                 t0 = _time.perf_counter()
                 step(m, d)
                 self.physics_wall += _time.perf_counter() - t0
             else:
                 step(m, d)
-            scene.after_step(m, d)
+            after(m, d)
 
     def _check_speed(self, t: float) -> None:
         w = self._warnings  # live counters: bad qpos, qvel, qacc (MuJoCo reset the state)
@@ -346,8 +371,10 @@ class MujocoBackend:
                                f"t={t:.4f} s and reset it", kind="simulation_unstable")
         if not self._nv:
             return
-        vmax = float(np.abs(self._qvel, out=self._speed).max())  # into a buffer: no allocation
         top = self.max_speed
+        if mujoco.mju_norm(self._qvel) <= top:  # no speed over the norm: one call decides the common case
+            return
+        vmax = float(np.abs(self._qvel, out=self._speed).max())  # into a buffer: no allocation
         if not vmax <= top:  # also catches NaN
             raise BackendFault(f"speed {vmax:.3g} m/s or rad/s exceeds {self.max_speed} "
                                f"at t={t:.4f} s", kind="simulation_unstable")
@@ -372,13 +399,13 @@ class MujocoBackend:
             if finger == HAND or finger in self._sensing:
                 return (0.0, 0.0, 0.0)
             raise ValueError(f"unknown finger {finger!r}")
-        adr, k = read
+        view, k = read
         j = (self._steps - self._noise_base) * self._noise_row + k
         block = self._noise_block
         if not 0 <= j < len(block):  # one draw per finger per step, in blocks
             block = self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).ravel().tolist()
             self._noise_base, j = self._steps, k
-        fx, fy, fz = self._sensordata[adr:adr + 3].tolist()
+        fx, fy, fz = view.tolist()
         return (fx + block[j], fy + block[j + 1], fz + block[j + 2])
 
     def position(self, finger: str) -> Vec3:

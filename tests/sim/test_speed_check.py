@@ -27,3 +27,13 @@ def test_speed_check_passes_speeds_within_the_limit():
     b._qvel[0] = -101.0
     with pytest.raises(BackendFault):
         b._check_speed(0.0)
+
+
+def test_speed_check_judges_each_speed_not_their_norm():
+    b = backend(speed_check_every=1, max_speed=100.0)
+    b._qvel[:] = 0.0
+    b._qvel[:2] = 90.0, -90.0  # the norm is over the limit, no speed is
+    b._check_speed(0.0)  # no fault
+    b._qvel[1] = math.nan
+    with pytest.raises(BackendFault):
+        b._check_speed(0.0)
