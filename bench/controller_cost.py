@@ -33,7 +33,10 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 import replay  # noqa: E402
 
-TASKS = {"cap": ("childproof_cap", "utah_mit"), "towel": ("towel_picking", "fig6_minimal")}
+TASKS = {"cap": ("childproof_cap", "utah_mit"), "towel": ("towel_picking", "fig6_minimal"),
+         # the data scenes (bench/scenes.py): 0.25 ms physics steps, four a control period
+         "sheet": ("sheet", "fig6_minimal"), "pinch": ("pinch_lift", "yaskawa_4f"), "peg": ("peg_in_hole", "yaskawa_4f")}
+DEFAULT = ("cap", "towel")
 
 
 def record(p, seed: int):
@@ -63,7 +66,7 @@ class _Fake:
     def __init__(self, rows: list) -> None:
         self.rows, self.i = rows, 0
 
-    def __call__(self, m, d) -> None:
+    def __call__(self, m, d, nstep: int = 1) -> None:  # the state after the call's steps
         t, s, g, q, v = self.rows[self.i]
         self.i += 1
         d.time = t
@@ -137,14 +140,14 @@ def measure(which: str, seed: int, reps: int, profile_out: io.StringIO | None = 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("which", nargs="*", help="cap, towel (default: both)")
+    ap.add_argument("which", nargs="*", help="cap, towel, sheet, pinch, peg (default: cap and towel)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--reps", type=int, default=20)
     ap.add_argument("--profile", type=Path, help="write a cProfile of one episode of each task here")
     a = ap.parse_args(argv)
     prof = io.StringIO() if a.profile else None
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    for w in a.which or list(TASKS):
+    for w in a.which or DEFAULT:
         if prof is not None:
             prof.write(f"## {w}: {TASKS[w][0]} on {TASKS[w][1]}, seed {a.seed}\n")
         m = measure(w, a.seed, a.reps, prof)

@@ -9,7 +9,10 @@ interleaved (run, replay, run, replay, ...), each on a fresh backend of the same
 * run: `run_program` again (the episode must repeat exactly: same ticks, same outcome);
 * replay: the recorded ctrl and gain switches fed to mj_step with the scene's own
   per-step hooks (the cap's lock and thread mechanism, the towel scene's tracking for
-  its verdict) and nothing else: what the physics costs without the controller.
+  its verdict) and nothing else: what the physics costs without the controller. A scene
+  whose hooks run once a control period (``per_step_hooks = False``: the data scenes)
+  is replayed as the backend steps it: the ctrl, the hooks and one mj_step call of the
+  period's physics steps.
 
 ``replay`` = best run wall / best replay wall is the overhead ratio of `bench/run.py`:
 the best of a few interleaved repeats, because a shared machine only ever adds time.
@@ -78,6 +81,7 @@ def replay(p: Plan, seed: int, ctrls: list, gains: dict, cpu: list | None = None
     bare.start()
     m, d, scene = bare.model, bare.data, bare.scene
     before, after, mj_step = scene.before_step, scene.after_step, mujoco.mj_step
+    n = 1 if bare._per_step or bare._nsub == 1 else bare._nsub  # physics steps between two hook calls
     c0 = time.thread_time()
     t0 = time.perf_counter()
     for i, c in enumerate(ctrls):
@@ -87,7 +91,10 @@ def replay(p: Plan, seed: int, ctrls: list, gains: dict, cpu: list | None = None
             m.actuator_biasprm[:] = g[1]
         d.ctrl[:] = c
         before(m, d)
-        mj_step(m, d)
+        if n == 1:
+            mj_step(m, d)
+        else:
+            mj_step(m, d, n)
         after(m, d)
     wall = time.perf_counter() - t0
     if cpu is not None:

@@ -639,13 +639,16 @@ class Interpreter:
             self.be.start()
             self.t = self.be.time()
             self.enter(self.prog.initial)
-            clear_p, clear_f = self._pcache.clear, self._fcache.clear
+            pcache, fcache = self._pcache, self._fcache
+            clear_p, clear_f = pcache.clear, fcache.clear
             be_time, be_step = self.be.time, self.be.step
             command_all = self._command_all
             on_tick, wall_limit, max_time = self.on_tick, self.wall_limit, self.max_time
             while True:
-                clear_p()
-                clear_f()
+                if pcache:
+                    clear_p()
+                if fcache:
+                    clear_f()
                 t = self.t = be_time()
                 for act in self.acts:
                     act.tick()
@@ -755,10 +758,11 @@ class Interpreter:
 class _Driver:
     """The `AxisDriver` the interpreter offers its activities (`primdsl.runtime.activities`)."""
 
-    __slots__ = ("_it", "position", "force", "dt")
+    __slots__ = ("_it", "_axes", "position", "force", "dt")
 
     def __init__(self, it: Interpreter) -> None:
         self._it = it
+        self._axes = it.axes
         self.position = it._pos  # the interpreter's cached readings, as they are
         self.force = it._force
         self.dt = it.dt
@@ -768,10 +772,10 @@ class _Driver:
         return self._it.t
 
     def commanded_force(self, finger: str, axis: str) -> float:
-        return self._it.axes[(finger, axis)].force
+        return self._axes[(finger, axis)].force
 
     def arrived(self, finger: str, axis: str) -> bool:
-        return self._it.axes[(finger, axis)].arrived
+        return self._axes[(finger, axis)].arrived
 
     def hold_back(self, finger: str, axis: str) -> None:
         it = self._it
@@ -779,7 +783,7 @@ class _Driver:
         it._dirty.add((finger, axis))
 
     def set_force(self, finger: str, axis: str, force: float) -> None:
-        ax = self._it.axes[(finger, axis)]
+        ax = self._axes[(finger, axis)]
         if force != ax.force:
             ax.force = force
             self._it._dirty.add((finger, axis))

@@ -44,6 +44,13 @@ def _arrival(x: float, dx: float, goal: float | None) -> float:
     return k
 
 
+def _arrival_of(r: list) -> float:
+    """The period a ramp row of `MujocoBackend._ramps` arrives in (`_arrival`), kept in the row."""
+    r[9] = True
+    k = r[8] = _arrival(r[0], r[1], r[2])
+    return k
+
+
 class MujocoBackend:
     """A `Backend` on a MuJoCo scene; see the module docstring for the realisation rules."""
 
@@ -93,7 +100,10 @@ class MujocoBackend:
             raise ValueError(f"control period {self.control_period} s must be an integer multiple "
                              f"of the scene's timestep {scene.timestep} s")
         self._nsub = int(round(nsub))
-        self._one_step = self._nsub == 1 and not time_physics  # step() calls mj_step itself
+        # a scene whose hooks need not see every physics step has them called once a period,
+        # around one mj_step call of all the period's steps (MuJoCo's loop, not Python's)
+        self._per_step = bool(getattr(scene, "per_step_hooks", True)) and self._nsub > 1
+        self._one_step = (self._nsub == 1 or not self._per_step) and not time_physics  # step() calls mj_step itself
 
     def _init_run_state(self, view: bool, realtime: bool) -> None:
         """What a run keeps from step to step (a subclass that builds its own model calls
@@ -112,7 +122,7 @@ class MujocoBackend:
         self._viewer = self._open_viewer() if view else None
         self._realtime = realtime
         self._wall0 = 0.0
-        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step)  # start() looks again
+        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data)
         self._watched = self.trace is not None or self._viewer is not None
 
     # ----------------------------------------------------------------- setup
@@ -222,7 +232,7 @@ class MujocoBackend:
         self._now = 0.0
         self._wall0 = _time.perf_counter()
         # looked up once a run: the scene's hooks and mj_step as they are now
-        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step)
+        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data)
         self._watched = self.trace is not None or self._viewer is not None
 
     def command(self, finger: str, axis: str, cmd: AxisCommand) -> None:
@@ -287,7 +297,7 @@ class MujocoBackend:
             dx = v * dt
             goal = None if g is None or not v else g - base
             ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
-                        _arrival(x, dx, goal)]
+                        1, False]  # the arrival period, found when the ramp first moves (a resend may come first)
         elif i in ramps:
             del ramps[i]
         if code != self._mode[i] or K != self._K[i] or damp != self._D[i]:
@@ -300,7 +310,8 @@ class MujocoBackend:
     def _advance_ramps(self) -> None:
         """`AxisCommand.setpoint` for every channel on a ramp or a dither, from the
         precomputed rows of `_ramps` (it runs every period): before the period `_arrival`
-        found, the ramp's ``start + rate * times`` as `ramp` computes it, from then on its goal."""
+        finds (in the first period the ramp moves), the ramp's ``start + rate * times`` as
+        `ramp` computes it, from then on its goal."""
         ramps, pos = self._ramps, self._ctrl_pos
         ended = None
         for i, r in ramps.items():
@@ -311,7 +322,7 @@ class MujocoBackend:
             dx = r[1]
             if not dx:
                 x = r[0]
-            elif n < r[8]:
+            elif n < r[8] or not r[9] and n < _arrival_of(r):
                 x = r[0] + dx * n
             else:  # arrived: hold there
                 x = r[0] = r[2]
@@ -329,11 +340,13 @@ class MujocoBackend:
     def step(self) -> None:
         if self._ramps:
             self._advance_ramps()
-        m, d = self.model, self.data
+        before, after, mj_step, m, d = self._hooks
         if self._one_step:
-            before, after, mj_step = self._hooks
             before(m, d)
-            mj_step(m, d)
+            if self._nsub == 1:
+                mj_step(m, d)
+            else:
+                mj_step(m, d, self._nsub)
             after(m, d)
         else:
             self._substeps(m, d)
@@ -353,7 +366,14 @@ class MujocoBackend:
                 self._sync_viewer()
 
     def _substeps(self, m, d) -> None:
-        before, after, step = self._hooks
+        before, after, step = self._hooks[:3]
+        if not self._per_step:  # timed, the scene's hooks once a period
+            before(m, d)
+            t0 = _time.perf_counter()
+            step(m, d, self._nsub)
+            self.physics_wall += _time.perf_counter() - t0
+            after(m, d)
+            return
         for _ in range(self._nsub):
             before(m, d)
             if self._time_physics:

@@ -25,23 +25,26 @@ class Insert:
         self.mean = 0.0
         self.paused_for = 0.0  # time the push has been held since the last real progress
         self.ref_x = drv.position(act.finger)[self.pi]
+        self.stalled = False
+        self.lift_along = act.sign * self.lift
         drv.set_result(act.action, "stalled", 0.0)
         drv.dither(act.finger, act.axis, self.amp, self.freq, self.t0)
 
     def tick(self) -> None:
-        drv, finger = self.drv, self.finger
-        push = drv.force(finger)[self.pi] * self.psign
-        self.mean += 0.1 * (push - self.mean)  # about 10 periods of averaging
+        drv, finger, pi = self.drv, self.finger, self.pi
+        mean = self.mean
+        mean = self.mean = mean + 0.1 * (drv.force(finger)[pi] * self.psign - mean)  # about 10 periods of averaging
         arrived = drv.arrived(finger, self.push_axis)
-        if self.push_limit > 0 and self.mean > self.push_limit and not arrived:
+        if self.push_limit > 0 and mean > self.push_limit and not arrived:
             drv.hold_back(finger, self.push_axis)  # hold the push where it is
             self.paused_for += drv.dt
-        x = drv.position(finger)[self.pi]
-        if abs(x - self.ref_x) >= self.stall_distance or arrived:
+        x = drv.position(finger)[pi]
+        if arrived or abs(x - self.ref_x) >= self.stall_distance:
             self.ref_x, self.paused_for = x, 0.0  # real progress: start counting again
-        elif self.stall_time > 0 and self.paused_for >= self.stall_time:
+        elif self.stall_time > 0 and self.paused_for >= self.stall_time and not self.stalled:
+            self.stalled = True
             drv.set_result(self.act.action, "stalled", 1.0)
-        drv.set_force(finger, self.axis, self.act.sign * self.lift if self.mean > self.wedge else 0.0)
+        drv.set_force(finger, self.axis, self.lift_along if mean > self.wedge else 0.0)
 
     def finish(self) -> None:
         self.drv.stop_dither(self.finger, self.axis)

@@ -64,6 +64,10 @@ def _mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 class DataScene:
     """One trial's scene of a scene file (see the module docstring)."""
 
+    #: the hooks run once a control period, after all its physics steps (what they do
+    #: needs no more: the predicates that remember are advanced every `CHECK_PERIOD`)
+    per_step_hooks = False
+
     def __init__(self, spec: S.SceneSpec, seed: int) -> None:
         self.spec = spec
         self.name = spec.name
@@ -221,8 +225,11 @@ class DataScene:
             j = model.joint(alias.get(name, name))
             self._jadr[name] = (int(model.jnt_qposadr[j.id]), int(model.jnt_type[j.id]))
         self._mem: dict[int, list[float]] = {}  # node id -> [since (held) | ever flag]
-        self._every = max(1, int(round(CHECK_PERIOD / model.opt.timestep)))
-        self._count = 0
+        h = float(model.opt.timestep)
+        self._every = max(1, int(round(CHECK_PERIOD / h))) * h  # s between two updates
+        self._t_bind, self._k = float(data.time), 1
+        self._due = self._t_bind + self._every - 0.5 * h  # the first update's time, less half a step
+        self._half = 0.5 * h
         self._preds = [p.tree for p in ([self.spec.success] if self.spec.success else [])] + \
                       [f.when.tree for f in self.spec.failures]
         self._memo_nodes = [n for t in self._preds for n in Pr.walk(t) if isinstance(n, (Pr.Held, Pr.Ever))]
@@ -243,10 +250,14 @@ class DataScene:
         pass
 
     def after_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        self._count += 1
-        if self._count % self._every or not self._memo_nodes:
+        """Advance the predicates that remember, every `CHECK_PERIOD` since `bind` (at the
+        first call at or after each such time: the hooks run once a control period)."""
+        t = data.time
+        if t < self._due or not self._memo_nodes:
             return
-        t = float(data.time)
+        while self._due <= t:
+            self._k += 1
+            self._due = self._t_bind + self._k * self._every - self._half
         for n in self._memo_nodes:
             self._update(n, t)
 
