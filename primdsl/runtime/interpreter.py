@@ -537,12 +537,18 @@ class Interpreter:
         """Command the axes an activity changed (those not in `sent`): an f axis its force,
         the others their setpoint."""
         axes, entry = self.axes, self._entry
-        keys = [key for key in self._dirty if sent is None or key not in sent]
-        for key in keys:
-            if axes[key].mode == "f":
-                self.be.command(key[0], key[1], AxisCommand("f", force=axes[key].force))
-        self._send([entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], axes[key])
-                    for key in keys if axes[key].mode != "f"], t)
+        todo = None  # the p/i axes, sent after every f axis
+        for key in self._dirty:
+            if sent is not None and key in sent:
+                continue
+            ax = axes[key]
+            if ax.mode == "f":
+                self.be.command(key[0], key[1], AxisCommand("f", force=ax.force))
+            else:
+                e = entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], ax)
+                todo = [e] if todo is None else [*todo, e]
+        if todo is not None:
+            self._send(todo, t)
 
     def _hand_offsets(self, t: float) -> None:
         for i, a in enumerate(AXES):

@@ -175,12 +175,15 @@ class MujocoBackend:
             self._sensor_adr[name] = int(m.sensor_adr[m.sensor(sname).id]) + 1  # skip "found"
         self._geom_id = {n: m.geom(g).id for n, g in self.layout.tip_geoms.items()}
         # a sensing finger -> (a view of its force in sensordata, its offset in a row of the noise)
-        self._read = {n: (d.sensordata[adr:adr + 3], 3 * self._finger_index[n])
+        # (memoryviews: their items are read and written as Python floats, at half numpy's cost)
+        self._read = {n: (memoryview(d.sensordata)[adr:adr + 3], 3 * self._finger_index[n])
                       for n, adr in self._sensor_adr.items() if self._sensing.get(n)}
+        self._xpos = {n: memoryview(d.geom_xpos[g]) for n, g in self._geom_id.items()}  # a tip's centre, world
         self._gain = m.actuator_gainprm
         self._bias = m.actuator_biasprm
         self._ctrl_pos = d.ctrl[a0:a0 + nc]
         self._ctrl_mot = d.ctrl[a0 + nc:a0 + 2 * nc]
+        self._pos_mv, self._mot_mv = memoryview(self._ctrl_pos), memoryview(self._ctrl_mot)  # the same ctrl
         self._act_len = d.actuator_length[a0:a0 + nc]
         self._sensordata = d.sensordata
         self._geom_xpos = d.geom_xpos
@@ -270,22 +273,22 @@ class MujocoBackend:
         if mode == "p":
             code, K, damp = _P, self._kp0[i], self._kv0[i]
             x = cmd.position - base
-            self._ctrl_pos[i] = x
+            self._pos_mv[i] = x
             v = cmd.velocity
             ff = damp * v
-            self._ctrl_mot[i] = ff
+            self._mot_mv[i] = ff
         elif mode == "f":
             code, K, damp = _F, 0.0, self._fd[i]
-            self._ctrl_mot[i] = cmd.force
+            self._mot_mv[i] = cmd.force
             v = 0.0
         elif mode == "i":
             code, K, D = _I, float(cmd.stiffness), float(cmd.damping)
             damp = max(D, self._fd[i])
             x = cmd.position - base
-            self._ctrl_pos[i] = x
+            self._pos_mv[i] = x
             v = cmd.velocity
             ff = D * v
-            self._ctrl_mot[i] = cmd.force + ff
+            self._mot_mv[i] = cmd.force + ff
         else:
             raise ValueError(f"unknown mode {mode!r} (expected p, f or i)")
         if mode != "f" and (v or cmd.dither):
@@ -293,7 +296,7 @@ class MujocoBackend:
             dt = self.control_period
             amp = cmd.dither
             if amp:
-                self._ctrl_pos[i] = x + amp * math.sin(cmd.dither_phase)
+                self._pos_mv[i] = x + amp * math.sin(cmd.dither_phase)
             dx = v * dt
             goal = None if g is None or not v else g - base
             ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
@@ -312,7 +315,7 @@ class MujocoBackend:
         precomputed rows of `_ramps` (it runs every period): before the period `_arrival`
         finds (in the first period the ramp moves), the ramp's ``start + rate * times`` as
         `ramp` computes it, from then on its goal."""
-        ramps, pos = self._ramps, self._ctrl_pos
+        ramps, pos = self._ramps, self._pos_mv
         ended = None
         for i, r in ramps.items():
             n = r[3]
@@ -327,7 +330,7 @@ class MujocoBackend:
             else:  # arrived: hold there
                 x = r[0] = r[2]
                 r[1] = 0.0
-                self._ctrl_mot[i] -= r[4]
+                self._mot_mv[i] -= r[4]
                 if not r[5]:
                     ended = [i] if ended is None else [*ended, i]
             if r[5]:
@@ -433,10 +436,10 @@ class MujocoBackend:
             p = self.palm_home.copy()
             p[self._palm_axes] += self.data.qpos[self._palm_q]
             return tuple(p.tolist())
-        g = self._geom_id.get(finger)
-        if g is None:
+        xpos = self._xpos.get(finger)
+        if xpos is None:
             raise ValueError(f"unknown finger {finger!r}")
-        x, y, z = self._geom_xpos[g].tolist()
+        x, y, z = xpos.tolist()
         ox, oy, oz = self._origin3
         return (x - ox, y - oy, z - oz)
 

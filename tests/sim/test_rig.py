@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from primdsl.backend import HAND, AxisCommand, Backend, BackendFault
-from primdsl.sim.backend import MujocoBackend
+from primdsl.backend import HAND, AxisCommand, Backend, BackendFault, ramp
+from primdsl.sim.backend import MujocoBackend, _arrival
 from primdsl.sim.scene import SimFinger, SimHand
 from primdsl.sim.scenes.probe import ProbeScene
 
@@ -245,6 +245,33 @@ def test_a_ramp_command_moves_its_target_to_the_goal_and_holds_there():
     assert float(b._ctrl_mot[i]) == 0.0  # the velocity feed-forward ends with the ramp
     run(b, 0.3)
     assert b.position("f2")[2] == pytest.approx(goal, abs=2e-4)  # the tip got there
+
+
+@pytest.mark.parametrize("speed, distance", [(0.02, 0.004), (-0.02, -0.004), (0.013, 0.0031), (0.05, 1e-6),
+                                             (0.001, 0.0007), (-0.04, 0.0)])
+def test_a_ramp_moves_as_ramp_defines_it_bit_for_bit(speed, distance):
+    """Period by period the target is ``ramp(start, velocity * period, k, goal)`` exactly
+    (the backend finds the arrival period once, at the command): goals on a step and off one."""
+    b = backend(noise=0.0)
+    z0 = b.position("f2")[2]
+    i, base = b._route[("f2", "z")]
+    cmd(b, "f2", "z", "p", position=z0, velocity=speed, goal=z0 + distance)
+    dx = speed * b.control_period
+    for k in range(int(abs(distance / dx)) + 5):
+        b.step()
+        assert float(b._ctrl_pos[i]) == ramp(z0 - base, dx, k, z0 + distance - base), k
+    assert i not in b._ramps  # arrived: nothing moves it any more
+
+
+def test_the_arrival_period_is_the_first_in_which_ramp_gives_the_goal():
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        x, dx = float(rng.uniform(-0.1, 0.1)), float(rng.choice([-1, 1]) * 10 ** rng.uniform(-8, -3))
+        goal = x + dx * float(rng.choice([rng.uniform(0, 300), int(rng.integers(0, 300)), -3.0]))
+        k = _arrival(x, dx, goal)
+        assert ramp(x, dx, k, goal) == goal
+        assert k == 1 or ramp(x, dx, k - 1, goal) != goal
+    assert _arrival(0.0, 1e-5, None) == math.inf
 
 
 def test_a_dither_moves_the_target_up_and_down_around_the_setpoint():
