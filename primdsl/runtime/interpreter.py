@@ -190,6 +190,13 @@ class Interpreter:
                 return c[i] * scale
         return comp
 
+    def _elapsed_against(self, test: Callable[[float, float], bool], v: float) -> Callable[[], bool]:
+        """``elapsed <op> number`` in one closure: the time in the state, as `_measure` has it."""
+        def elapsed() -> bool:
+            return test(self.t - self.t_enter, v)
+
+        return elapsed
+
     # ------------------------------------------------------------------ expressions
     def compile(self, e: P.PExpr) -> Callable[[], float]:
         k = e.kind
@@ -346,6 +353,8 @@ class Interpreter:
             one = _one_component(c.left)
             if c.right.kind == "const" and one is not None:  # the commonest: one reading's component against a number
                 raw = self._component(*one, against=(_OPERATOR[c.op], c.right.value))
+            elif c.right.kind == "const" and c.left.kind == "measure" and c.left.func == "elapsed":
+                raw = self._elapsed_against(_OPERATOR[c.op], c.right.value)
             elif c.right.kind == "const":  # a reading against a number
                 raw = _AGAINST[c.op](a, c.right.value)
             else:

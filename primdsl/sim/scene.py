@@ -12,8 +12,9 @@ backend reports positions in that frame; the true object is offset from it by th
 scene's randomisation, which only exploration by the program can find out.
 
 Lifecycle, in order: `build(spec)` once; `bind(model, data)` once after compiling;
-then per physics step `before_step(model, data)` and `after_step(model, data)`;
-`verdict(model, data)` at the end.
+then per physics step `before_step(model, data)` and `after_step(model, data)` (once
+a control period instead, around all its steps, for a scene whose `per_step_hooks` is
+False); `verdict(model, data)` at the end.
 """
 from __future__ import annotations
 
