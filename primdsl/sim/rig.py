@@ -9,15 +9,17 @@
   gravity-compensated, with armature so that a light tip stays stiff in its contacts; a
   sphere or capsule tip geom (capsule along `tip_axis`), priority 1, solref 0.004/1 (or a
   scene's `rig_gains`), solimp 0.95/0.99/0.001, contype and conaffinity 3 (bit 2);
-* per slide joint (a *channel*), a `position` actuator (its target is its activation,
-  integrator dynamics: ``ctrl`` is the target's velocity, ``actrange`` stops it at a
-  ramp's goal) and a `motor`; all position actuators first, then all motors, in channel
-  order. An arm axis and the axes of unused fingers act on their joint. An axis of a used
+* per slide joint (a *channel*), a `position` actuator and a `motor` actuator. All
+  position actuators come first in the actuator list, then all motors, in channel
+  order. A position actuator's target is its activation (``act``, integrator dynamics):
+  its ``ctrl`` is the target's velocity and ``actrange`` bounds it, so that MuJoCo moves
+  a ramp and stops it at its goal; the backend sets ``act`` to place the target. An arm axis and the axes of unused fingers act on their joint. An axis of a used
   moving finger that the arm also has acts on a fixed tendon ``tip_<finger>_<axis>_w`` =
   palm joint + finger joint: its length is the tip's displacement in the task frame, so
   position, damping and impedance act in the task frame and a finger holds its task
-  position while the palm moves with no help from the controller (the arm takes up the
-  tendon's force: a stiff arm with a wrist force controller);
+  position while the palm moves with no help from the controller. The tendon's force
+  pushes the finger and is taken up by the arm (the palm does not feel the finger's
+  reaction: a stiff arm with a wrist force controller);
 * per fingertip, a contact sensor ``data="found force" reduce="netforce"`` on the tip
   geom. Its force (``sensordata[adr+1:adr+4]``, world frame) is the force the tip
   APPLIES to what it touches (tests/sim/test_rig.py checks it with a static press);
