@@ -26,9 +26,8 @@ def ramp(start: float, rate: float, times: float, goal: float | None) -> float:
     """Where a ramp's setpoint is: ``start + rate * times`` (how far it has gone: velocity
     times period times periods), held at `goal` once it gets there; `rate` (not 0) has the
     sign of the velocity. The one definition (`AxisCommand.setpoint`, the interpreter,
-    `MujocoBackend`: the period a ramp arrives in, the ramps it moves in Python); each
-    caller groups the product as it has it at hand (``velocity * period``, ``k``, or
-    ``velocity * k``, ``period``), so its results stay bit for bit."""
+    `MujocoBackend`); each caller groups the product as it has it at hand (``velocity *
+    period``, ``k``, or ``velocity * k``, ``period``), so its results stay bit for bit."""
     x = start + rate * times
     if goal is not None and (x - goal) * rate >= 0:
         return goal
@@ -49,8 +48,7 @@ class AxisCommand:
     In p and i mode, a backend that `follows_ramps` moves the setpoint itself: in the k-th
     control period after the one the command is sent in it is ``position + k * period *
     velocity``, until it reaches `goal` (if not None), where it stays with velocity 0;
-    without a goal it moves until the next command on the axis (a backend may sum the
-    steps instead, as MuJoCo's integrator does: the same to rounding). `velocity` is the
+    without a goal it moves until the next command on the axis. `velocity` is the
     setpoint's, so it is also the feed-forward while the setpoint moves. Such a backend
     also adds ``dither * sin(dither_phase + 2 pi * dither_frequency * k * period)`` to
     the setpoint in the k-th period (an insertion's up-and-down motion); the interpreter

@@ -2,9 +2,8 @@
 
 Each axis of a fingertip is a position actuator and a motor on a slide of the rig
 (`primdsl.sim.rig`); a command sets their gains and controls when it arrives (p, f and i
-modes), MuJoCo moves a ramp's target (the position actuator's activation, its ctrl the
-velocity, its actrange the goal), dithers advance in `step`, a finger fixed to the palm
-is moved by the arm, and MuJoCo resetting the state or a runaway speed is a
+modes), ramps and dithers advance in `step`, a finger fixed to the palm is moved by the
+arm, and MuJoCo resetting the state or a runaway speed is a
 `BackendFault(kind="simulation_unstable")`. docs/models.md ("The rig's backend") gives the
 realisation rules in full.
 """
@@ -197,7 +196,7 @@ class MujocoBackend:
             self._target_mv = memoryview(d.act[adr[0]:adr[0] + nc])
         else:
             self._target_mv = self._pos_mv
-        self._actrange = memoryview(m.actuator_actrange.reshape(-1))  # lo, hi of actuator a at 2a, 2a + 1
+        self._actrange = m.actuator_actrange
         # channel -> [period, feed-forward, start, step a period, goal, arrival found, period sent]
         # of a ramp MuJoCo moves: at `period` its feed-forward ends (or its arrival is found)
         self._due: dict[int, list] = {}
@@ -323,11 +322,11 @@ class MujocoBackend:
             if self._int and not amp:  # MuJoCo moves it: velocity in ctrl, stopped at the goal
                 ramps.pop(i, None)
                 self._pos_mv[i] = v
-                a = 2 * (self._a0 + i)
+                a = self._a0 + i
                 if goal is None:
-                    self._actrange[a], self._actrange[a + 1] = -ACT_RANGE, ACT_RANGE
+                    self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
                 else:
-                    self._actrange[a], self._actrange[a + 1] = (x, goal) if goal > x else (goal, x)
+                    self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
                     s = self._steps  # its arrival is found in the period it first moves
                     self._due[i] = [s + 1, ff, x, dx, goal, False, s]
                     if s + 1 < self._next_due:
@@ -382,8 +381,8 @@ class MujocoBackend:
     def _hold(self, i: int) -> None:
         """A position actuator of the rig whose target MuJoCo does not move."""
         self._pos_mv[i] = 0.0
-        a = 2 * (self._a0 + i)
-        self._actrange[a], self._actrange[a + 1] = -ACT_RANGE, ACT_RANGE
+        a = self._a0 + i
+        self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
 
     def _fire_due(self) -> None:
         """The ramps MuJoCo moves that reach their goal this period (from the first period
