@@ -4,8 +4,7 @@
 interleaved (run, replay, run, replay, ...), each on a fresh backend of the same seed:
 
 * recorded: `run_program` on a backend that records before every physics step the ctrl
-  vector and, whenever the controller switched a mode, set a target or a ramp's goal,
-  the actuator gains, activation ranges and activations;
+  vector and, whenever the controller switched a mode, the actuator gains;
 * timed inside: `run_program` on a backend that times its mj_step calls (``in_run``);
 * run: `run_program` again (the episode must repeat exactly: same ticks, same outcome);
 * replay: the recorded ctrl and gain switches fed to mj_step with the scene's own
@@ -49,8 +48,7 @@ def backend(p: Plan, seed: int, time_physics: bool = False):
 
 
 def record(p: Plan, seed: int):
-    """Run the episode once, recording the ctrl before every step, the gain and actuator
-    range switches, and the activations the controller set (a target placed)."""
+    """Run the episode once, recording the ctrl before every step and the gain switches."""
     import numpy as np
 
     from primdsl.runtime.interpreter import run_program
@@ -59,23 +57,17 @@ def record(p: Plan, seed: int):
     ctrls: list = []
     gains: dict = {}
     rm, rscene = rec.model, rec.scene
-    last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy(), rm.actuator_actrange.copy(), rec.data.act.copy()]
-    orig_before, orig_after = rscene.before_step, rscene.after_step
+    last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy()]
+    orig_before = rscene.before_step
 
     def recording_before(m, d) -> None:
-        if not (np.array_equal(m.actuator_gainprm, last[0]) and np.array_equal(m.actuator_biasprm, last[1])
-                and np.array_equal(m.actuator_actrange, last[2]) and np.array_equal(d.act, last[3])):
-            last[0], last[1], last[2] = m.actuator_gainprm.copy(), m.actuator_biasprm.copy(), m.actuator_actrange.copy()
-            gains[len(ctrls)] = (last[0], last[1], last[2], d.act.copy())
+        if not (np.array_equal(m.actuator_gainprm, last[0]) and np.array_equal(m.actuator_biasprm, last[1])):
+            last[0], last[1] = m.actuator_gainprm.copy(), m.actuator_biasprm.copy()
+            gains[len(ctrls)] = (last[0], last[1])
         ctrls.append(d.ctrl.copy())
         orig_before(m, d)
 
-    def recording_after(m, d) -> None:
-        orig_after(m, d)
-        last[3] = d.act.copy()
-
     rscene.before_step = recording_before  # type: ignore[method-assign]
-    rscene.after_step = recording_after  # type: ignore[method-assign]
     r = run_program(p.program, rec, wall_limit=120.0)
     return r, rec, ctrls, gains
 
@@ -97,8 +89,6 @@ def replay(p: Plan, seed: int, ctrls: list, gains: dict, cpu: list | None = None
         if g is not None:
             m.actuator_gainprm[:] = g[0]
             m.actuator_biasprm[:] = g[1]
-            m.actuator_actrange[:] = g[2]
-            d.act[:] = g[3]
         d.ctrl[:] = c
         before(m, d)
         if n == 1:

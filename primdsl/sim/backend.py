@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp
-from primdsl.sim.rig import ACT_RANGE, AXIS_INDEX, RigGains, RigLayout, add_rig
+from primdsl.sim.rig import AXIS_INDEX, RigGains, RigLayout, add_rig
 from primdsl.sim.scene import Scene, SimHand, Verdict
 
 _P, _F, _I = 0, 1, 2
@@ -184,23 +184,6 @@ class MujocoBackend:
         self._ctrl_pos = d.ctrl[a0:a0 + nc]
         self._ctrl_mot = d.ctrl[a0 + nc:a0 + 2 * nc]
         self._pos_mv, self._mot_mv = memoryview(self._ctrl_pos), memoryview(self._ctrl_mot)  # the same ctrl
-        # the rig's position actuators hold their target in act, their ctrl is its velocity
-        # (`primdsl.sim.rig`); a model whose position actuators have no activation (an
-        # articulated hand's) holds the target in ctrl and has every ramp moved here
-        integ = int(mujoco.mjtDyn.mjDYN_INTEGRATOR)
-        self._int = bool(nc) and all(int(m.actuator_dyntype[a0 + k]) == integ for k in range(nc))
-        if self._int:
-            adr = [int(m.actuator_actadr[a0 + k]) for k in range(nc)]
-            if adr != list(range(adr[0], adr[0] + nc)):
-                raise AssertionError("rig position actuators' activations are not contiguous")
-            self._target_mv = memoryview(d.act[adr[0]:adr[0] + nc])
-        else:
-            self._target_mv = self._pos_mv
-        self._actrange = m.actuator_actrange
-        # channel -> [period, feed-forward, start, step a period, goal, arrival found, period sent]
-        # of a ramp MuJoCo moves: at `period` its feed-forward ends (or its arrival is found)
-        self._due: dict[int, list] = {}
-        self._next_due = math.inf
         self._act_len = d.actuator_length[a0:a0 + nc]
         self._sensordata = d.sensordata
         self._geom_xpos = d.geom_xpos
@@ -246,7 +229,7 @@ class MujocoBackend:
         for f in self.hand.fingers:  # park unused fingers: an offset from home on the palm
             if not f.used:
                 for axis, i in self._finger_ch.get(f.name, {}).items():
-                    self._target_mv[i] = self.park_offset[AXIS_INDEX[axis]]
+                    self._ctrl_pos[i] = self.park_offset[AXIS_INDEX[axis]]
         self._t0 = float(self.data.time)
         self._last_time = self._t0
         self._now = 0.0
@@ -287,13 +270,10 @@ class MujocoBackend:
     def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
         mode = cmd.mode
         ramps = self._ramps
-        if self._due and i in self._due:
-            del self._due[i]
-            self._next_due = min((e[0] for e in self._due.values()), default=math.inf)
         if mode == "p":
             code, K, damp = _P, self._kp0[i], self._kv0[i]
             x = cmd.position - base
-            self._target_mv[i] = x
+            self._pos_mv[i] = x
             v = cmd.velocity
             ff = damp * v
             self._mot_mv[i] = ff
@@ -305,7 +285,7 @@ class MujocoBackend:
             code, K, D = _I, float(cmd.stiffness), float(cmd.damping)
             damp = max(D, self._fd[i])
             x = cmd.position - base
-            self._target_mv[i] = x
+            self._pos_mv[i] = x
             v = cmd.velocity
             ff = D * v
             self._mot_mv[i] = cmd.force + ff
@@ -316,31 +296,13 @@ class MujocoBackend:
             dt = self.control_period
             amp = cmd.dither
             if amp:
-                self._target_mv[i] = x + amp * math.sin(cmd.dither_phase)
+                self._pos_mv[i] = x + amp * math.sin(cmd.dither_phase)
             dx = v * dt
             goal = None if g is None or not v else g - base
-            if self._int and not amp:  # MuJoCo moves it: velocity in ctrl, stopped at the goal
-                ramps.pop(i, None)
-                self._pos_mv[i] = v
-                a = self._a0 + i
-                if goal is None:
-                    self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
-                else:
-                    self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
-                    s = self._steps  # its arrival is found in the period it first moves
-                    self._due[i] = [s + 1, ff, x, dx, goal, False, s]
-                    if s + 1 < self._next_due:
-                        self._next_due = s + 1
-            else:
-                ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
-                            1, False]  # the arrival period, found when the ramp first moves (a resend may come first)
-                if self._int:
-                    self._hold(i)
-        else:
-            if i in ramps:
-                del ramps[i]
-            if self._int:
-                self._hold(i)
+            ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
+                        1, False]  # the arrival period, found when the ramp first moves (a resend may come first)
+        elif i in ramps:
+            del ramps[i]
         if code != self._mode[i] or K != self._K[i] or damp != self._D[i]:
             a = self._a0 + i
             self._gain[a, 0] = K
@@ -353,7 +315,7 @@ class MujocoBackend:
         precomputed rows of `_ramps` (it runs every period): before the period `_arrival`
         finds (in the first period the ramp moves), the ramp's ``start + rate * times`` as
         `ramp` computes it, from then on its goal."""
-        ramps, pos = self._ramps, self._target_mv
+        ramps, pos = self._ramps, self._pos_mv
         ended = None
         for i, r in ramps.items():
             n = r[3]
@@ -378,32 +340,7 @@ class MujocoBackend:
             for i in ended:
                 del ramps[i]
 
-    def _hold(self, i: int) -> None:
-        """A position actuator of the rig whose target MuJoCo does not move."""
-        self._pos_mv[i] = 0.0
-        a = self._a0 + i
-        self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
-
-    def _fire_due(self) -> None:
-        """The ramps MuJoCo moves that reach their goal this period (from the first period
-        they move, the arrival period of `_arrival`): their feed-forward and velocity end."""
-        s, due = self._steps, self._due
-        for i, e in list(due.items()):
-            if e[0] > s:
-                continue
-            if not e[5]:
-                e[5] = True
-                e[0] = e[6] + _arrival(e[2], e[3], e[4])
-                if e[0] > s:
-                    continue
-            self._mot_mv[i] -= e[1]
-            self._pos_mv[i] = 0.0
-            del due[i]
-        self._next_due = min((e[0] for e in due.values()), default=math.inf)
-
     def step(self) -> None:
-        if self._steps >= self._next_due:
-            self._fire_due()
         if self._ramps:
             self._advance_ramps()
         before, after, mj_step, m, d = self._hooks

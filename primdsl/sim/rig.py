@@ -11,9 +11,7 @@
   scene's `rig_gains`), solimp 0.95/0.99/0.001, contype and conaffinity 3 (bit 2);
 * per slide joint (a *channel*), a `position` actuator and a `motor` actuator. All
   position actuators come first in the actuator list, then all motors, in channel
-  order. A position actuator's target is its activation (``act``, integrator dynamics):
-  its ``ctrl`` is the target's velocity and ``actrange`` bounds it, so that MuJoCo moves
-  a ramp and stops it at its goal; the backend sets ``act`` to place the target. An arm axis and the axes of unused fingers act on their joint. An axis of a used
+  order. An arm axis and the axes of unused fingers act on their joint. An axis of a used
   moving finger that the arm also has acts on a fixed tendon ``tip_<finger>_<axis>_w`` =
   palm joint + finger joint: its length is the tip's displacement in the task frame, so
   position, damping and impedance act in the task frame and a finger holds its task
@@ -42,8 +40,6 @@ from primdsl.sim.scene import SimFinger, SimHand
 from primdsl.names import AXIS_INDEX
 
 _UNIT = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-#: m, the activation range of a position actuator when no goal bounds its target (> any travel)
-ACT_RANGE = 10.0
 _CAPSULE_QUAT = {  # rotate the capsule's local z onto the tip axis
     "x": (np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0),
     "y": (np.sqrt(0.5), -np.sqrt(0.5), 0.0, 0.0),
@@ -218,12 +214,6 @@ def add_rig(spec: mujoco.MjSpec, hand: SimHand, origin: np.ndarray,
         trn = mujoco.mjtTrn.mjTRN_TENDON if ch.tendon else mujoco.mjtTrn.mjTRN_JOINT
         act = spec.add_actuator(name=f"{ch.joint}_p", target=ch.target, trntype=trn)
         act.set_to_position(kp=ch.kp, kv=ch.kv)
-        # the target is the actuator's activation, its ctrl the target's velocity: MuJoCo
-        # moves a ramp's target and stops it at the goal (actrange), step by step
-        act.dyntype = mujoco.mjtDyn.mjDYN_INTEGRATOR
-        act.dynprm[0] = 1.0
-        act.actlimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.actrange = [-ACT_RANGE, ACT_RANGE]
     for ch in channels:
         trn = mujoco.mjtTrn.mjTRN_TENDON if ch.tendon else mujoco.mjtTrn.mjTRN_JOINT
         act = spec.add_actuator(name=f"{ch.joint}_f", target=ch.target, trntype=trn)

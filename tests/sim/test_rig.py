@@ -39,11 +39,6 @@ def cmd(b, f, axis, mode, **kw) -> None:
     b.command(f, axis, AxisCommand(mode, **kw))
 
 
-def target(b, i: int) -> float:
-    """The p/i target of channel i (the rig's position actuator's activation)."""
-    return float(b._target_mv[i])
-
-
 def run(b, seconds: float) -> None:
     for _ in range(int(round(seconds / b.control_period))):
         b.step()
@@ -242,36 +237,30 @@ def test_a_ramp_command_moves_its_target_to_the_goal_and_holds_there():
     i = b._route[("f2", "z")][0]
     targets = []
     for _ in range(300):
-        targets.append(target(b, i))  # the target of the period the step runs
         b.step()
+        targets.append(float(b._ctrl_pos[i]))
     steps = np.diff(targets)
     assert steps[:150] == pytest.approx(0.02 * b.control_period, abs=1e-12)  # on its own
     assert max(targets) == pytest.approx(targets[-1]) and targets[-1] - targets[0] == pytest.approx(0.004, abs=1e-9)
     assert float(b._ctrl_mot[i]) == 0.0  # the velocity feed-forward ends with the ramp
-    assert float(b._ctrl_pos[i]) == 0.0 and i not in b._due  # and so does the target's velocity
     run(b, 0.3)
     assert b.position("f2")[2] == pytest.approx(goal, abs=2e-4)  # the tip got there
 
 
 @pytest.mark.parametrize("speed, distance", [(0.02, 0.004), (-0.02, -0.004), (0.013, 0.0031), (0.05, 1e-6),
                                              (0.001, 0.0007), (-0.04, 0.0)])
-def test_a_ramp_moves_as_ramp_defines_it(speed, distance):
-    """Period by period the target is ``ramp(start, velocity * period, k, goal)`` (MuJoCo
-    sums the steps, `ramp` multiplies: to rounding), the feed-forward ends in the period
-    `ramp` arrives in: goals on a step and off one."""
+def test_a_ramp_moves_as_ramp_defines_it_bit_for_bit(speed, distance):
+    """Period by period the target is ``ramp(start, velocity * period, k, goal)`` exactly
+    (the backend finds the arrival period once, at the command): goals on a step and off one."""
     b = backend(noise=0.0)
     z0 = b.position("f2")[2]
     i, base = b._route[("f2", "z")]
     cmd(b, "f2", "z", "p", position=z0, velocity=speed, goal=z0 + distance)
     dx = speed * b.control_period
-    ff = float(b._ctrl_mot[i])
-    assert ff == pytest.approx(b._kv0[i] * speed)
-    arrive = _arrival(z0 - base, dx, z0 + distance - base)
     for k in range(int(abs(distance / dx)) + 5):
         b.step()
-        assert float(b._ctrl_mot[i]) == (ff if k < arrive else 0.0), k  # what period k ran with
-        assert target(b, i) == pytest.approx(ramp(z0 - base, dx, k + 1, z0 + distance - base), abs=1e-15), k
-    assert i not in b._ramps and i not in b._due  # arrived: nothing moves it any more
+        assert float(b._ctrl_pos[i]) == ramp(z0 - base, dx, k, z0 + distance - base), k
+    assert i not in b._ramps  # arrived: nothing moves it any more
 
 
 def test_the_arrival_period_is_the_first_in_which_ramp_gives_the_goal():
@@ -290,13 +279,13 @@ def test_a_dither_moves_the_target_up_and_down_around_the_setpoint():
     z0 = b.position("f2")[2]
     cmd(b, "f2", "z", "p", position=z0, dither=0.002, dither_frequency=5.0, dither_phase=math.pi / 2)
     i = b._route[("f2", "z")][0]
-    base = target(b, i) - 0.002  # sent at the crest: sin(pi / 2) = 1
+    base = float(b._ctrl_pos[i]) - 0.002  # sent at the crest: sin(pi / 2) = 1
     targets = []
     for _ in range(400):
         b.step()
-        targets.append(target(b, i) - base)
+        targets.append(float(b._ctrl_pos[i]) - base)
     t = np.arange(400) * b.control_period  # after the k-th step: the target of period k - 1
     assert targets == pytest.approx(0.002 * np.cos(2 * math.pi * 5.0 * t), abs=1e-12)
     cmd(b, "f2", "z", "p", position=z0)  # a command without one stops it
     run(b, 0.05)
-    assert target(b, i) == pytest.approx(base)
+    assert float(b._ctrl_pos[i]) == pytest.approx(base)
