@@ -1,9 +1,10 @@
 """The controller's own cost per tick, without the physics and nearly without noise.
 
-    python bench/controller_cost.py [cap|towel ...] [--seed 0] [--reps 20] [--profile OUT.txt]
+    python bench/controller_cost.py [cap|towel|sheet|pinch|peg ...] [--seed 0] [--reps 20] [--profile OUT.txt]
 
 Records one episode of the compiled task (childproof_cap on utah_mit, towel_picking on
-fig6_minimal), keeping after every mj_step what the controller can read of the state
+fig6_minimal by default; the data scenes' tasks of bench/scenes.py by name), keeping
+after every mj_step call what the controller can read of the state
 (time, sensordata, geom_xpos, qpos, qvel); then runs `run_program` again `reps` times
 with mj_step replaced by copying the recorded state in and the scene's per-step hooks
 left out, so the episode takes the same path tick by tick while the physics costs only
@@ -147,6 +148,9 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     prof = io.StringIO() if a.profile else None
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    unknown = [w for w in a.which if w not in TASKS]
+    if unknown:
+        ap.error(f"unknown task {unknown[0]!r}: one of {', '.join(TASKS)}")
     for w in a.which or DEFAULT:
         if prof is not None:
             prof.write(f"## {w}: {TASKS[w][0]} on {TASKS[w][1]}, seed {a.seed}\n")

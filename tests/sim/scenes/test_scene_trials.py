@@ -74,3 +74,35 @@ def test_trials_of_a_scene_file_in_worker_processes_are_the_same(tmp_path):
     assert two.jobs == 2
     assert [(r.seed, r.success, r.sim_s, r.measures) for r in one.results] == \
         [(r.seed, r.success, r.sim_s, r.measures) for r in two.results]
+
+
+def test_a_data_scene_s_hooks_run_once_a_period_with_the_same_outcome_as_every_step(monkeypatch):
+    """`per_step_hooks = False`: one hook call a control period around one mj_step call of
+    its four physics steps; the predicates that remember (``for``, ``ever``) are advanced
+    at the same physics steps as when the hooks see every step, so the trial is the same."""
+    from primdsl.sim.scenes.data import DataScene
+
+    p = plan(TASKS / "pinch_lift.prim", HANDS / "yaskawa_4f.toml")
+    calls, updates = [], []
+    after, update = DataScene.after_step, DataScene._update
+
+    def counting(self, model, data):
+        calls.append(data.time)
+        after(self, model, data)
+
+    def noting(self, n, t):
+        updates.append(t)
+        update(self, n, t)
+
+    monkeypatch.setattr(DataScene, "after_step", counting)
+    monkeypatch.setattr(DataScene, "_update", noting)
+    once = run_trial(p, 0)
+    per_period, once_updates = len(calls), list(updates)
+    calls.clear()
+    updates.clear()
+    monkeypatch.setattr(DataScene, "per_step_hooks", True)
+    every = run_trial(p, 0)
+    assert len(calls) == 4 * per_period  # 0.25 ms steps, 1 ms periods
+    assert once_updates == updates and len(updates) > 100  # every 5 ms of simulated time, at the same steps
+    assert once.success and (once.success, once.failure, once.measures, once.values, once.sim_s) == \
+        (every.success, every.failure, every.measures, every.values, every.sim_s)
