@@ -13,9 +13,9 @@ real hand") is the full reference.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Literal, Protocol, Sequence, runtime_checkable
 
+from .records import record
 from .names import AXES, HAND, Axis
 
 Mode = Literal["p", "f", "i"]
@@ -34,11 +34,11 @@ def ramp(start: float, rate: float, times: float, goal: float | None) -> float:
     return x
 
 
-@dataclass(slots=True)
+@record(frozen=False, kw_only=False, slots=True)
 class AxisCommand:
     """The setpoint of one finger axis for the coming control periods (made anew for each
-    command and never changed after: not frozen, because a frozen record costs four times
-    as much to make, and the interpreter makes one for every command it sends).
+    command and never changed after; the interpreter makes one for every command it
+    sends, so it is not frozen and has its own `__init__`: a fifth of the shared one's cost).
 
     mode ``"p"``: track `position` (with `velocity` as feed-forward).
     mode ``"f"``: apply `force` along the axis.
@@ -67,6 +67,13 @@ class AxisCommand:
     dither_frequency: float = 0.0  # Hz
     dither_phase: float = 0.0  # rad, in the period the command is sent in
 
+    def __init__(self, mode: Mode, position: float = 0.0, velocity: float = 0.0, force: float = 0.0,
+                 stiffness: float = 0.0, damping: float = 0.0, mass: float = 0.0, goal: float | None = None,
+                 dither: float = 0.0, dither_frequency: float = 0.0, dither_phase: float = 0.0) -> None:
+        self.mode, self.position, self.velocity, self.force = mode, position, velocity, force
+        self.stiffness, self.damping, self.mass, self.goal = stiffness, damping, mass, goal
+        self.dither, self.dither_frequency, self.dither_phase = dither, dither_frequency, dither_phase
+
     def setpoint(self, k: int, period: float) -> float:
         """The p/i target in the k-th period after the command (0: the one it is sent in),
         for a backend that `follows_ramps`: what the class docstring says, as code."""
@@ -78,7 +85,7 @@ class AxisCommand:
         return x
 
 
-@dataclass(frozen=True, slots=True)
+@record(kw_only=False, slots=True)
 class FingerInfo:
     """A finger as the backend offers it, under the task's name for it."""
 

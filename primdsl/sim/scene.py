@@ -18,8 +18,10 @@ False); `verdict(model, data)` at the end.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import TYPE_CHECKING, Literal, Protocol
+
+from ..records import record
 
 if TYPE_CHECKING:  # pragma: no cover
     import mujoco
@@ -28,7 +30,7 @@ if TYPE_CHECKING:  # pragma: no cover
 Axis = Literal["x", "y", "z"]
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SimFinger:
     """One fingertip of the simulated hand.
 
@@ -51,7 +53,7 @@ class SimFinger:
     used: bool = True  # False: a finger of the hand the task does not use; parked
 
 
-@dataclass(frozen=True)
+@record(kw_only=False)
 class SimHand:
     name: str  # profile name
     fingers: tuple[SimFinger, ...]
@@ -59,7 +61,7 @@ class SimHand:
     palm_home: tuple[float, float, float] = (0.0, 0.0, 0.0)  # task frame, metres
 
 
-@dataclass
+@record(frozen=False, kw_only=False)
 class Verdict:
     """The outcome of a trial, judged from the physics (never from the controller)."""
 
