@@ -166,7 +166,8 @@ class MujocoBackend:
         self._K = list(self._kp0)
         self._D = list(self._kv0)
         # channel -> [target, step a period, goal or None, periods since sent, feed-forward,
-        #             dither amplitude, dither phase step a period, dither phase]
+        #             dither amplitude, dither phase step a period, dither phase,
+        #             the period it arrives in (1 until found), whether that is found]
         self._ramps: dict[int, list] = {}
         self._finger_index = {f.name: k for k, f in enumerate(self.hand.fingers)}
         self._sensing = {f.name: f.force_sensing for f in self.hand.fingers}
