@@ -191,6 +191,13 @@ class Interpreter:
                 return c[i] * scale
         return comp
 
+    def _elapsed_against(self, test: Callable[[float, float], bool], v: float) -> Callable[[], bool]:
+        """``elapsed <op> number`` in one closure: the time in the state, as `_measure` has it."""
+        def elapsed() -> bool:
+            return test(self.t - self.t_enter, v)
+
+        return elapsed
+
     # ------------------------------------------------------------------ expressions
     def compile(self, e: P.PExpr) -> Callable[[], float]:
         k = e.kind
@@ -347,6 +354,8 @@ class Interpreter:
             one = _one_component(c.left)
             if c.right.kind == "const" and one is not None:  # the commonest: one reading's component against a number
                 raw = self._component(*one, against=(_OPERATOR[c.op], c.right.value))
+            elif c.right.kind == "const" and c.left.kind == "measure" and c.left.func == "elapsed":
+                raw = self._elapsed_against(_OPERATOR[c.op], c.right.value)
             elif c.right.kind == "const":  # a reading against a number
                 raw = _AGAINST[c.op](a, c.right.value)
             else:
@@ -395,6 +404,7 @@ class Interpreter:
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
         self.deadline = self.t + (st.timeout if st.timeout is not None else (2 * longest + 2.0 if longest is not None else DEFAULT_TIMEOUT))
+        self._decide_now = self._decider()
 
     def _start_activity(self, a: P.Activity):
         kind = find_activity(a.kind)
@@ -537,12 +547,18 @@ class Interpreter:
         """Command the axes an activity changed (those not in `sent`): an f axis its force,
         the others their setpoint."""
         axes, entry = self.axes, self._entry
-        keys = [key for key in self._dirty if sent is None or key not in sent]
-        for key in keys:
-            if axes[key].mode == "f":
-                self.be.command(key[0], key[1], AxisCommand("f", force=axes[key].force))
-        self._send([entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], axes[key])
-                    for key in keys if axes[key].mode != "f"], t)
+        todo = None  # the p/i axes, sent after every f axis
+        for key in self._dirty:
+            if sent is not None and key in sent:
+                continue
+            ax = axes[key]
+            if ax.mode == "f":
+                self.be.command(key[0], key[1], AxisCommand("f", force=ax.force))
+            else:
+                e = entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], ax)
+                todo = [e] if todo is None else [*todo, e]
+        if todo is not None:
+            self._send(todo, t)
 
     def _hand_offsets(self, t: float) -> None:
         for i, a in enumerate(AXES):
@@ -581,17 +597,22 @@ class Interpreter:
                 g = None  # the sum changes course when either arrives: sent again then
             ax.last = x
             ax.sent = (x, v, g, tick)
-            wave = {}
-            dither = dithers.get((f, a))
-            if dither is not None:
-                amp, freq, t0 = dither
-                phase = 2 * math.pi * freq * (t - t0)
-                if ramps:
-                    wave = {"dither": amp, "dither_frequency": freq, "dither_phase": phase}
-                else:  # the backend holds what it gets: the dither is sent period by period
-                    extra = amp * math.sin(phase)
-                    x += extra
-                    g = None if g is None else g + extra
+            dither = dithers.get((f, a)) if dithers else None
+            if dither is None:
+                if ax.mode == "p":
+                    command(f, a, AxisCommand("p", x, v, goal=g))
+                else:
+                    command(f, a, AxisCommand("i", x, v, ax.force, ax.k, ax.d, ax.m, g))
+                continue
+            amp, freq, t0 = dither
+            phase = 2 * math.pi * freq * (t - t0)
+            if ramps:
+                wave = {"dither": amp, "dither_frequency": freq, "dither_phase": phase}
+            else:  # the backend holds what it gets: the dither is sent period by period
+                wave = {}
+                extra = amp * math.sin(phase)
+                x += extra
+                g = None if g is None else g + extra
             if ax.mode == "p":
                 command(f, a, AxisCommand("p", position=x, velocity=v, goal=g, **wave))
             else:
@@ -634,17 +655,20 @@ class Interpreter:
             self.be.start()
             self.t = self.be.time()
             self.enter(self.prog.initial)
-            clear_p, clear_f = self._pcache.clear, self._fcache.clear
+            pcache, fcache = self._pcache, self._fcache
+            clear_p, clear_f = pcache.clear, fcache.clear
             be_time, be_step = self.be.time, self.be.step
-            decide, command_all = self._decide, self._command_all
+            command_all = self._command_all
             on_tick, wall_limit, max_time = self.on_tick, self.wall_limit, self.max_time
             while True:
-                clear_p()
-                clear_f()
-                self.t = be_time()
+                if pcache:
+                    clear_p()
+                if fcache:
+                    clear_f()
+                t = self.t = be_time()
                 for act in self.acts:
                     act.tick()
-                nxt = decide()
+                nxt = self._decide_now(t)
                 hops = 0
                 while nxt is not None:
                     hops += 1
@@ -659,7 +683,7 @@ class Interpreter:
                     self._finish_activities()
                     self.enter(nxt)
                     nxt = self._decide(fresh=True)
-                if self._send_all or self.t >= self._next or self._dirty:
+                if self._send_all or t >= self._next or self._dirty:
                     command_all()
                 if on_tick is not None:
                     on_tick(self)
@@ -703,27 +727,58 @@ class Interpreter:
         if fresh and self.cur.role != "transition" and self.acts:
             return None
         if self.done():
-            for act in self.acts:
-                act.finish()
-            self.acts = []
-            # senses at end first, so exits can use them
-            for s in self.cur.senses:
-                if s.at == "end":
-                    self.values[s.name] = self.compile(s.value)()
-            for g, cond in self.exits:
-                if cond():
-                    return self._leave(g, g.target, "exit", sensed=True)
-            return self._leave(None, "no_way_out", "exit", sensed=True)
+            return self._finish_state()
         return None
+
+    def _decider(self) -> Callable[[float], str | None]:
+        """`_decide` of the state just entered, for the loop: its guards, deadline and done
+        test bound once (`t` is the period's time), the same tests in the same order."""
+        watch, done, limit = self.watch, self.done, self.deadline + 1e-9
+        leave, finish, target = self._leave, self._finish_state, self.cur.timeout_target
+        if not watch:
+            def decide(t: float) -> str | None:
+                if t > limit:
+                    return leave(None, target, "timeout")
+                if done():
+                    return finish()
+                return None
+            return decide
+
+        def decide_watched(t: float) -> str | None:
+            for g, cond in watch:
+                if cond():
+                    return leave(g, g.target, "watch")
+            if t > limit:
+                return leave(None, target, "timeout")
+            if done():
+                return finish()
+            return None
+
+        return decide_watched
+
+    def _finish_state(self) -> str:
+        """The state is done: end its activities, sense `at end`, take the first exit that holds."""
+        for act in self.acts:
+            act.finish()
+        self.acts = []
+        # senses at end first, so exits can use them
+        for s in self.cur.senses:
+            if s.at == "end":
+                self.values[s.name] = self.compile(s.value)()
+        for g, cond in self.exits:
+            if cond():
+                return self._leave(g, g.target, "exit", sensed=True)
+        return self._leave(None, "no_way_out", "exit", sensed=True)
 
 
 class _Driver:
     """The `AxisDriver` the interpreter offers its activities (`primdsl.runtime.activities`)."""
 
-    __slots__ = ("_it", "position", "force", "dt")
+    __slots__ = ("_it", "_axes", "position", "force", "dt")
 
     def __init__(self, it: Interpreter) -> None:
         self._it = it
+        self._axes = it.axes
         self.position = it._pos  # the interpreter's cached readings, as they are
         self.force = it._force
         self.dt = it.dt
@@ -733,10 +788,10 @@ class _Driver:
         return self._it.t
 
     def commanded_force(self, finger: str, axis: str) -> float:
-        return self._it.axes[(finger, axis)].force
+        return self._axes[(finger, axis)].force
 
     def arrived(self, finger: str, axis: str) -> bool:
-        return self._it.axes[(finger, axis)].arrived
+        return self._axes[(finger, axis)].arrived
 
     def hold_back(self, finger: str, axis: str) -> None:
         it = self._it
@@ -744,7 +799,7 @@ class _Driver:
         it._dirty.add((finger, axis))
 
     def set_force(self, finger: str, axis: str, force: float) -> None:
-        ax = self._it.axes[(finger, axis)]
+        ax = self._axes[(finger, axis)]
         if force != ax.force:
             ax.force = force
             self._it._dirty.add((finger, axis))

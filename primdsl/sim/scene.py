@@ -1,7 +1,8 @@
 """What the MuJoCo backend needs from a scene and from a hand description.
 
 A *scene* (`Scene`) adds the world a task happens in to an `mujoco.MjSpec`, may run scene
-logic between physics steps, and judges the outcome from the physics alone (`verdict`);
+logic between physics steps (or once a control period, for a scene whose
+`per_step_hooks` is False), and judges the outcome from the physics alone (`verdict`);
 it defines the *nominal task frame*, the one the controller believes in, from which the
 true object is offset by the scene's randomisation. A *sim hand* (`SimHand`) is the hand a
 profile and a task-finger mapping describe, reduced to what the simulation builds: a palm
