@@ -57,6 +57,10 @@ HANDS = {"childproof_cap": ["utah_mit"], "towel_picking": ["fig6_minimal", "yask
 PROFILES = ["none", "default"]
 
 
+#: the sections of bench/results.md that other scripts write (bench/articulated.py,
+#: bench/scenes.py), kept as they are when this one rewrites the file
+OTHER_SECTIONS = ("articulated", "scenes")
+
 #: the articulated Allegro of `sim_overhead_ratio_cap_articulated` (with its added tip sensors)
 ALLEGRO = "hand_profiles/models/wonik_allegro/right_hand.xml"
 
@@ -370,6 +374,15 @@ def _seeds(o: dict[str, Any]) -> str:
     return f"{s[0]}-{s[-1]}" if len(s) > 1 else (str(s[0]) if s else "none")
 
 
+def keep_sections(text: str, old: str) -> str:
+    """`text` followed by the `OTHER_SECTIONS` of the file's `old` content, as they were."""
+    for name in OTHER_SECTIONS:
+        start, end = f"<!-- {name} -->", f"<!-- /{name} -->"
+        if start in old and end in old:
+            text = text.rstrip("\n") + "\n\n" + start + old.split(start, 1)[1].split(end, 1)[0] + end + "\n"
+    return text
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="a few minutes: fewer trials and repetitions")
@@ -389,9 +402,7 @@ def main(argv: list[str] | None = None) -> int:
     m = measure(a.quick, a.trials, a.towel_trials, a.seed)
     text = markdown(m)
     old = a.out.read_text(encoding="utf-8") if a.out.exists() else ""
-    if "<!-- articulated -->" in old and "<!-- /articulated -->" in old:  # bench/articulated.py's section stays
-        text = text.rstrip("\n") + "\n\n<!-- articulated -->" + old.split("<!-- articulated -->", 1)[1].split(
-            "<!-- /articulated -->", 1)[0] + "<!-- /articulated -->\n"
+    text = keep_sections(text, old)
     a.out.write_text(text, encoding="utf-8")
     a.json.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
     if a.format == "json":

@@ -15,8 +15,9 @@ Measures, in one run on this machine:
   over the same trial without, best of three, and the seconds they add per trial.
 
 The full run writes bench/scenes.json and the section between ``<!-- scenes -->`` markers
-of bench/results.md (bench/run.py rewrites that file: run this script after it); ``--quick`` (20 trials a cell,
-one seed) writes nothing committed: it prints the Markdown.
+of bench/results.md (appended when absent; bench/run.py keeps the section when it rewrites
+the file); ``--quick`` (20 trials a cell, one seed) writes nothing committed: it prints
+the Markdown.
 """
 from __future__ import annotations
 

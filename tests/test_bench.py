@@ -40,3 +40,15 @@ def test_the_benchmark_suite_runs_and_reports_every_ratio(tmp_path):
     assert oc["pair_ratio_spread"]["min"] <= oc["pair_ratio_spread"]["median"] <= oc["pair_ratio_spread"]["max"]
     assert oc["cpu_mj_step_us_per_tick"] > 0 and "interleaved pairs' ratios" in text and "in CPU time" in text
     json.dumps(m)
+
+
+def test_a_full_report_keeps_the_sections_other_scripts_wrote():
+    """bench/run.py rewrites bench/results.md; bench/articulated.py's and bench/scenes.py's
+    sections come through unchanged, and nothing else of the old file does."""
+    run = _bench_run()
+    old = ("# old ratios\n\n<!-- articulated -->\nA table\n<!-- /articulated -->\n\nstale\n"
+           "<!-- scenes -->\nS table\n<!-- /scenes -->\n")
+    new = run.keep_sections("# Benchmark results\n\nnew ratios\n", old)
+    assert new == ("# Benchmark results\n\nnew ratios\n\n<!-- articulated -->\nA table\n<!-- /articulated -->\n\n"
+                   "<!-- scenes -->\nS table\n<!-- /scenes -->\n")
+    assert run.keep_sections("x\n", "no sections\n") == "x\n"
