@@ -1,14 +1,11 @@
 """The backend protocol: what a compiled program needs from a hand.
 
-A backend holds, pushes or complies with each fingertip along the three task-frame axes
-and reports what the tips feel (`force`) and where they are (`position`); the interpreter
-(`primdsl.runtime.interpreter`), its only caller, sends `AxisCommand`s and decides every
-guard from those two readings alone. Conventions for every backend: SI units; positions
-of the fingertips' contact points in the task frame; `force(finger)` is the force the tip
-applies, signed as a commanded force; the palm is the pseudo-finger `HAND`. A backend
-that sets ``follows_ramps = True`` moves p and i setpoints itself (`AxisCommand.setpoint`);
-optional hooks ``enter_state(name)`` and ``stop()``. docs/api.md ("Write a backend for a
-real hand") is the full reference.
+`Backend` is the set of methods a hand offers the interpreter
+(`primdsl.runtime.interpreter`, its only caller); `AxisCommand` is the setpoint it sends
+for one finger axis, `FingerInfo` a finger as the backend offers it, `BackendFault` what a
+backend raises when it cannot go on, and `ramp` the one definition of a ramp's setpoint.
+The conventions every backend keeps (units, frame, force sign, the palm as `HAND`,
+`follows_ramps`, the optional hooks) are in docs/api.md, "Write a backend for a real hand".
 """
 from __future__ import annotations
 

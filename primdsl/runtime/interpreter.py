@@ -1,23 +1,11 @@
 """The interpreter: steps a program against a backend at the backend's control rate.
 
-Each control period: read what the guards need from the backend (`force`, `position`),
-leave the state if a watch guard fires, its timeout runs out, or it is done (then its
-exits are tried in order); send the setpoints that changed; step the backend. Guards
-are decided from backend readings only; the interpreter never reaches around the protocol.
-
-Trajectories are generated here. To a backend that `follows_ramps` a moving axis is sent
-once as a ramp (position, velocity, goal; an insertion's dither as amplitude, frequency
-and phase), and again only when its course changes: it starts after a delay, it or the
-hand it rides on arrives, an activity pauses it or changes its force. A backend that
-does not gets every moving setpoint each period. Both see the same trajectory.
-
-Run-time semantics of a state:
-* p axes start from where the axis was commanded (or measured, coming from f mode) and
-  go to their target at their speed, or move at their velocity (a guarded move).
-* If the hand moves in a state, every finger's p and i targets ride along with it.
-* Senses `at start` are taken on entry, `at end` when the state is left.
-* A bounded guard is counted each time it is taken; past its bound the run goes to the
-  guard's `on_exceed` failure.
+`Interpreter(program, backend).run()` returns a `RunResult` (it never raises for a failing
+task). Each control period it reads the backend (`force`, `position`), decides the state's
+guards from those readings alone, sends the setpoints that changed and steps the backend;
+the trajectories (ramps, an insertion's dither) are generated here. How a state runs is
+in docs/language.md, "What runs: the program"; what a backend that `follows_ramps` is
+sent, in docs/api.md, "Write a backend for a real hand".
 """
 from __future__ import annotations
 
