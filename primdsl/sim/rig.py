@@ -1,33 +1,11 @@
-"""The simulated hand: a palm on a Cartesian arm and fingertips on slides, built with MjSpec.
-`add_rig(spec, hand, origin, palm_home)` adds to a spec (the axes come from the mapping:
-`primdsl.sim.hands`):
+"""The simulated hand (the rig): a palm on a Cartesian arm and fingertips on slides, built with MjSpec.
 
-* a *palm* body carried by a Cartesian arm: one slide joint per `SimHand.arm_axes`
-  (world axes = task axes), gravity-compensated, no collision geometry;
-* one fingertip per `SimFinger`: a body on the palm at `home` with one slide joint per
-  axis in `axes` (a finger with no axes is a geom welded to the palm: a fixed finger),
-  gravity-compensated, with armature so that a light tip stays stiff in its contacts; a
-  sphere or capsule tip geom (capsule along `tip_axis`), priority 1, solref 0.004/1 (or a
-  scene's `rig_gains`), solimp 0.95/0.99/0.001, contype and conaffinity 3 (bit 2);
-* per slide joint (a *channel*), a `position` actuator and a `motor` actuator. All
-  position actuators come first in the actuator list, then all motors, in channel
-  order. An arm axis and the axes of unused fingers act on their joint. An axis of a used
-  moving finger that the arm also has acts on a fixed tendon ``tip_<finger>_<axis>_w`` =
-  palm joint + finger joint: its length is the tip's displacement in the task frame, so
-  position, damping and impedance act in the task frame and a finger holds its task
-  position while the palm moves with no help from the controller. The tendon's force
-  pushes the finger and is taken up by the arm (the palm does not feel the finger's
-  reaction: a stiff arm with a wrist force controller);
-* per fingertip, a contact sensor ``data="found force" reduce="netforce"`` on the tip
-  geom. Its force (``sensordata[adr+1:adr+4]``, world frame) is the force the tip
-  APPLIES to what it touches (tests/sim/test_rig.py checks it with a static press);
-  the force on the tip is its negative. It carries no noise (noise is added in code).
-
-What holds after `add_rig`: joint ``qpos`` of every channel is the displacement from
-home, so at ``qpos = 0`` the palm is at `palm_home` and every tip at ``palm_home + home``
-(task frame). Joint names: ``palm_<axis>``, ``tip_<finger>_<axis>``; geoms
-``tip_<finger>``; sensors ``tip_<finger>_force``; actuators ``<joint>_p`` / ``<joint>_f``.
-Fingers with ``used=False`` are built like the others (the backend parks them at home).
+`add_rig(spec, hand, origin, palm_home)` adds a `SimHand` (its axes come from the mapping,
+`primdsl.sim.hands`) to a spec and returns a `RigLayout`, the names of what it built in the
+order the backend relies on; `RigGains` holds the rig's masses, gains and contact
+parameters. What it builds (bodies, joints, task-frame tendons, actuators, contact
+sensors), their names and sign conventions are in docs/models.md, "The rig"; what the rig
+is and is not, in docs/scenes.md.
 """
 from __future__ import annotations
 
