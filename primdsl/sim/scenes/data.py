@@ -1,23 +1,10 @@
 """A data scene in MuJoCo: the `Scene` of a scene file, and its kit for the trial runner.
 
-`DataScene(spec, seed)` draws every range of the file from the trial's seed (same seed,
-same scene; the draws go in file order), then
-
-* `build` adds lights (the file's, else two), bodies (boxes, cylinders, capsules,
-  spheres, meshes; free or fixed; children of their ``parent``), joints (hinge or slide,
-  with limits, stiffness, damping, friction and spring reference), included MJCF
-  (attached at its ``pos`` with its ``prefix``) and the file's cameras; the elliptic
-  friction cone and impratio 10 (pinches hold; the cap and the towel use the same);
-* `bind` records every named body's start pose and compiles the predicates to functions
-  of the physics state; `after_step` advances the predicates that have a memory
-  (``for D``, ``ever``) every `CHECK_PERIOD` of simulated time;
-* `verdict` reads the physics only: success when the ``success`` predicate holds, else the
-  class of the first ``[[failure]]`` whose predicate holds, else ``otherwise``.
-
-The kit (`DataKit`) gives the runner what a Python scene's kit module gives:
-`make_scene`, `make_hand` (sphere fingertips of the file's radius at the file's start
-positions), `truth` (body rises, for the harness's marks) and `judge` (the verdict).
-The controller never sees any of it: it reads the rig's sensors only.
+`DataScene(spec, seed)` is one trial's scene of a loaded scene file (its ranges drawn from
+the trial's seed): it builds the file's bodies, joints, included MJCF, lights and cameras,
+and reads its verdict from the physics only. `DataKit` gives the runner what a Python
+scene's kit module gives (`make_scene`, `make_hand`, `truth`, `judge`). What each does is in
+docs/scenes.md, "How a scene file runs"; the file format in its "Scene file reference".
 """
 from __future__ import annotations
 
