@@ -30,12 +30,6 @@ LONG_ON_PURPOSE: set[str] = set()
 #: being rewritten on other branches; their docstrings are shortened when those land, and
 #: each leaves this set then (a file here that is already short fails below)
 PENDING: set[str] = {
-    "primdsl/backend.py",
-    "primdsl/runtime/interpreter.py",
-    "primdsl/sim/rig.py",
-    "primdsl/sim/scenes/data.py",
-    "primdsl/sim/scenes/towel_kit.py",
-    "primdsl/sim/scenes/cap_kit.py",
     "primdsl/sim/articulated/backend.py",
     "primdsl/sim/articulated/mount.py",
     "primdsl/sim/articulated/reachability.py",

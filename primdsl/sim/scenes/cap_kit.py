@@ -1,21 +1,10 @@
 """The child-proof bottle's kit for the trial runner (see `primdsl.sim.scenes.SceneKit`).
 
-* `make_scene(seed)`: `CapScene(sample_cap_params(seed))`.
-* `make_hand(spec)`: the scene's pads on the mapped fingers. The first task finger waits at
-  -y, the second at +y (the task frame of ``tasks/childproof_cap.prim``: F0 at -y, F1 at +y),
-  both capsule pads along x at mid side height (`cap.cap_hand`'s geometry). Axes, force
-  sensing and force limit come from the profile (`HandSpec`); a finger without a force
-  limit gets `DEFAULT_MAX_FORCE`. The profile's other fingers are not built: in the
-  two-finger side grasp they are curled away from the cap and take no part.
-* `truth`: the mechanism's stage, the cap's height and turns (ground truth).
-* `judge`: the scene's verdict (`CapScene.verdict`), except that a program which took its
-  *free exit* while the cap was not free is ``reported_free_while_threaded`` (in
-  `OVERRIDES`: it wins over whatever the program or the physics said afterwards).
-
-The free exit is found in the program, not by name: the *lift test* is the state with a
-bounded exit (the regrasp loop) and at least one unbounded exit; its unbounded exits are
-the program saying "the top is free". The harness reads the stage at the tick the program
-entered the exit's target (no physics step lies between the decision and that tick).
+`make_scene(seed)`, `make_hand(spec)` (two side pads on the mapped fingers), `truth` (the
+mechanism's ground truth), `judge` (the scene's verdict, or ``reported_free_while_threaded``
+when the program took its free exit while the cap was not free) and `plot`. What each
+does, and how the free exit is found in the program, is in docs/models.md, "The
+child-proof bottle's kit".
 """
 from __future__ import annotations
 

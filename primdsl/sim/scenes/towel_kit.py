@@ -1,28 +1,10 @@
 """The towel stack's kit for the trial runner (see `primdsl.sim.scenes.SceneKit`).
 
-* `make_scene(seed)`: `TowelScene(sample_towel_params(seed))`, with `PARAM_OVERRIDES`
-  (a dict of `TowelParams` fields, empty by default) replaced in it: a test or a bench
-  places the stack out of reach, or fixes its height, without a new scene.
-* `make_hand(spec)`: `towel.towel_hand` with the scene's tips per task finger
-  (`towel.TOWEL_TIPS`: f1 8 mm / friction 1.0, f2 4 mm / 0.3; `position()` is the tip's
-  centre, so a touched face is one tip radius away). Homes (offset from the palm, task
-  frame): a fixed finger at `FIXED_HOME` (Fig. 6's f1, 50 mm below the palm); moving
-  fingers at `MOVING_HOMES` by task finger (on a 30 mm circle 60 mm below the palm, f1
-  ahead, f2 behind); unused profile fingers are parked at `PARKED_HOMES` in order. With
-  the palm at `towel.PALM_HOME` every finger starts behind and above the stack.
-* `truth`: the top towel's rise and x shift and the largest lower-towel displacement so far, and the
-  settled stack's back edge, top and top gap (for reports and tests, never the program).
-* `judge`: the scene's verdict (`TowelScene.verdict`). When the physics says no, the
-  verdict's detail names the program state (and its source line) in which it went wrong:
-  where a lower towel first moved 5 mm, or where the lifted towel was lost (the scene's
-  `moved_at`/`lost_at`, against the harness's marks); a towel that never rose although
-  the program reached its goal slipped as the lift began (``slipped_on_lift``, at the
-  state of its highest rise). ``slipped_on_lift`` is in
-  `OVERRIDES`: a towel that was lifted and lost is the failure even when the program
-  failed afterwards (it waits for a grasp force that has nothing to push against).
-* `plot`: the paper's Fig. 4 for the first recorded trial (finger displacement and
-  contact force during the Search stroke, the detected gaps marked) and the gap found
-  against the ground truth over all trials.
+`make_scene(seed)` (with `PARAM_OVERRIDES`, for tests and benches), `make_hand(spec)` (the
+scene's tips and homes per task finger), `truth` (ground truth for reports and tests,
+never the program), `judge` (the scene's verdict, naming the program state where it went
+wrong) and `plot` (the paper's Fig. 4). What each does, with the homes and the failure
+classes, is in docs/models.md, "The towel stack's kit".
 """
 from __future__ import annotations
 
