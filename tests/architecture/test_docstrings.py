@@ -27,13 +27,6 @@ OUTPUT_OPTIONS = ("--out ", "--json ", "-o ", "--save ", "--crashes ", "writes "
 MODULE_DOCSTRING_LINES = 10
 #: modules whose docstring is the reference of a format or protocol (kept whole on purpose)
 LONG_ON_PURPOSE: set[str] = set()
-#: being rewritten on other branches; their docstrings are shortened when those land, and
-#: each leaves this set then (a file here that is already short fails below)
-PENDING: set[str] = {
-    "primdsl/sim/articulated/backend.py",
-    "primdsl/sim/articulated/mount.py",
-    "primdsl/sim/articulated/reachability.py",
-}
 
 
 def _sources() -> list[Path]:
@@ -111,14 +104,14 @@ def _module_docstring_lines() -> dict[str, int]:
 
 def test_module_docstrings_are_short() -> None:
     long = [f"{rel}: {n} lines" for rel, n in _module_docstring_lines().items()
-            if n > MODULE_DOCSTRING_LINES and rel not in LONG_ON_PURPOSE | PENDING]
+            if n > MODULE_DOCSTRING_LINES and rel not in LONG_ON_PURPOSE]
     assert long == []
 
 
 def test_the_exceptions_are_still_needed() -> None:
     lines = _module_docstring_lines()
-    stale = sorted(rel for rel in LONG_ON_PURPOSE | PENDING if lines.get(rel, 0) <= MODULE_DOCSTRING_LINES)
-    assert stale == [], "short (or gone) now: take them out of LONG_ON_PURPOSE / PENDING"
+    stale = sorted(rel for rel in LONG_ON_PURPOSE if lines.get(rel, 0) <= MODULE_DOCSTRING_LINES)
+    assert stale == [], "short (or gone) now: take them out of LONG_ON_PURPOSE"
 
 
 def _tracked() -> list[Path]:

@@ -1,14 +1,9 @@
 """`ArticulatedBackend`: the `primdsl.backend.Backend` protocol on an MJCF hand model's own
-bodies, with task-space hybrid control per finger.
-
-The model is built by `primdsl.sim.articulated.mount.build_articulated`; ramps, dithers,
-HAND, noise and the channel bookkeeping are `MujocoBackend`'s code. Per finger axis (task
-frame): p axes by operational-space control (site actuators through the fingertip
-Jacobian, stiffness and damping scaled by the effective mass Lambda), f axes by the
-commanded force plus PI feedback on the sensed force, i axes as the rig's impedance; a
-null-space posture torque and the velocity-product bias on the finger joints; the palm
-follows fingers whose targets leave their sampled reach; contacts no sensor sees are
-counted (`unseen`). The rules and the gain set: docs/articulated.md.
+bodies, with task-space hybrid control per finger: p axes by operational-space control
+through the fingertip Jacobian, f axes by the commanded force plus PI feedback on the
+sensed force, i axes as the rig's impedance, a null-space posture, a palm that follows
+fingers leaving their reach, and a count of contacts no sensor sees. Ramps, dithers and
+noise are `MujocoBackend`'s. The laws and the gain set: docs/articulated.md.
 """
 from __future__ import annotations
 

@@ -1,16 +1,7 @@
-"""An MJCF hand model put into a scene's MjSpec: the palm on the rig's gravity-compensated
-arm, the mapped fingers driven as joint torques through task-space site actuators.
-
-`build_articulated` adds, in this order (the backend relies on it): the arm (body
-``palm`` on slides ``palm_<axis>``, the rig's actuators); the hand's root body attached to
-it (names prefixed ``hand/``) in the mount `choose_mount` picks, its mapped fingers'
-actuators deleted (the others hold the parked posture), coupled joints tied by an
-equality, every body gravity-compensated through the joints' actuators (inside their
-``actfrcrange``); per mapped finger a control point ``tip_<finger>`` (`tip_point`), a
-world site ``home_<finger>`` and per task axis a position and a motor actuator on the site
-transmission (rig order: position actuators, then motors, palm first); per mapped joint a
-motor ``bias_<joint>`` and a partial damping compensation; with `tip_sensors` a contact
-sensor per fingertip. What each piece is for: docs/articulated.md.
+"""An MJCF hand model put into a scene's MjSpec (`build_articulated`): the palm on the rig's
+gravity-compensated arm in the mount `choose_mount` picks, the mapped fingers driven as
+joint torques through task-space site actuators at their control points (`tip_point`),
+the others parked. The build order and what each piece is for: docs/articulated.md.
 """
 from __future__ import annotations
 

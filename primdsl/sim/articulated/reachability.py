@@ -1,14 +1,6 @@
-"""Reachability of a program on an MJCF hand: can its fingers reach their targets together?
-
-`check(doc, hand_path)` builds the articulated hand as ``primdsl run`` would (the task's
-scene kit, its homes and mount, each finger's reach sampled over its joint ranges), steps
-the program with no physics (the dry run's default story, fingers starting at their
-homes), and every 10 ms asks, per arm axis, whether one palm position puts every finger's
-p/i target inside the bounding box of its sampled reach (the palm moves with a finger
-whose target leaves its reach, as the backend's palm follow does). Where none does it
-warns H004 at the state, with the fingers, the axis and the distance missing; one per
-state and axis, the largest distance. A warning: the dry run's guarded moves go as far as
-its story says, not where an object would stop them. Needs mujoco (as MJCF import does).
+"""Reachability of a program on an MJCF hand (`check`): the program stepped with no physics
+against the fingers' sampled reach, H004 where no palm position puts every finger's
+target within it. How it decides: docs/articulated.md, "Reachability at compile time".
 """
 from __future__ import annotations
 
