@@ -26,6 +26,16 @@ def fresh_registry(monkeypatch):
                                                           adapt=scenes._plugin_entry, builtin=scenes._python_scenes))
 
 
+def _install_plugin(tmp_path, monkeypatch, dist: str, entry: str) -> None:
+    """A distribution `dist` on the path whose ``primdsl.scenes`` group has `entry`
+    (``name = module:attr``), as `pip install` of a user's package would leave it."""
+    info = tmp_path / f"{dist.replace('-', '_')}-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 1.0\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text(f"[primdsl.scenes]\n{entry}\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+
 def test_every_kind_of_scene_is_in_one_registry(capsys):
     by_name = dict(scenes.entries())
     assert by_name["towel_stack"].module and by_name["childproof_bottle"].module
@@ -42,11 +52,7 @@ def test_a_users_package_adds_a_scene_through_the_entry_point_group(tmp_path, mo
         'name = "box_pinch_lift"', 'name = "my_box"'), encoding="utf-8")
     (tmp_path / "my_scenes.py").write_text(
         "from pathlib import Path\nSCENE = Path(__file__).with_name('my_scene.toml')\n", encoding="utf-8")
-    dist = tmp_path / "my_scenes-1.0.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: my-scenes\nVersion: 1.0\n", encoding="utf-8")
-    (dist / "entry_points.txt").write_text("[primdsl.scenes]\nmy_box = my_scenes:SCENE\n", encoding="utf-8")
-    monkeypatch.syspath_prepend(str(tmp_path))
+    _install_plugin(tmp_path, monkeypatch, "my-scenes", "my_box = my_scenes:SCENE")
     e = scenes.find("my_box")
     assert e is not None and e.path and e.path.endswith("my_scene.toml")
     assert "entry point my_scenes:SCENE" in e.origin
@@ -59,11 +65,7 @@ def test_a_users_package_adds_a_scene_through_the_entry_point_group(tmp_path, mo
 
 def test_the_registry_reads_its_scene_files_once_and_lists_a_broken_plugin(tmp_path, monkeypatch, capsys,
                                                                           fresh_registry):
-    dist = tmp_path / "bad_scenes-1.0.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: bad-scenes\nVersion: 1.0\n", encoding="utf-8")
-    (dist / "entry_points.txt").write_text("[primdsl.scenes]\nbroken = no_such_module:SCENE\n", encoding="utf-8")
-    monkeypatch.syspath_prepend(str(tmp_path))
+    _install_plugin(tmp_path, monkeypatch, "bad-scenes", "broken = no_such_module:SCENE")
     read = []
     real = scenes.load_spec
     monkeypatch.setattr(scenes, "load_spec", lambda p: read.append(p) or real(p))
@@ -151,11 +153,7 @@ def test_a_kit_from_an_entry_point_gives_its_offer_and_aliases_and_travels(tmp_p
 
     (tmp_path / "kit_scene.py").write_text('"""a kit for a test"""\nNAME = "kitty"\nFACES = {1: (0, 0, 1)}\n'
                                            'FINGERS = ["f1"]\nALIASES = ("kit_alias",)\n', encoding="utf-8")
-    dist = tmp_path / "kit_scene-1.0.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: kit-scene\nVersion: 1.0\n", encoding="utf-8")
-    (dist / "entry_points.txt").write_text("[primdsl.scenes]\nkitty = kit_scene\n", encoding="utf-8")
-    monkeypatch.syspath_prepend(str(tmp_path))
+    _install_plugin(tmp_path, monkeypatch, "kit-scene", "kitty = kit_scene")
     assert scenes.find("kit_alias") is None  # an alias is known once its scene is loaded
     e = scenes.find("KITTY")
     assert e.description == "a kit for a test" and e.offer.faces == {"1": (0, 0, 1)} and e.offer.fingers == ("f1",)
