@@ -15,7 +15,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..lower import program as P
 
 __all__ = ["AXES", "AXIS_INDEX", "BOOL", "DIRECTION", "INT", "NAME", "VECTOR", "ParamSpec", "quantity", "GraspInfo",
-           "LowerContext", "Lowering", "LOWERINGS", "register_lowering", "find_lowering", "axis_of", "direction_axis"]
+           "LowerContext", "Lowering", "LOWERINGS", "register_lowering", "find_lowering", "axis_of", "direction_axis",
+           "first_on_face"]
 
 # parameter kinds besides a physical dimension
 VECTOR = "vector"  # a 3-vector of a dimension, e.g. stiffness per axis
@@ -141,6 +142,17 @@ def register_lowering(lowering: Lowering, *, replace: bool = False) -> Lowering:
 def find_lowering(name: str) -> Lowering | str:
     """The lowering of `name`, or why there is none (unknown, or its entry point fails)."""
     return LOWERINGS.find(name)
+
+
+def first_on_face(ctx: LowerContext) -> tuple[int, str, str, float] | None:
+    """The action's first finger (its actor index and name) and the inward normal (axis,
+    sign) of the face it acts on; None when it has no finger or the face no normal (the
+    context has said why)."""
+    if not ctx.fingers:
+        return None
+    i, f = ctx.fingers[0]
+    got = ctx.normal(i)
+    return None if got is None else (i, f, *got)
 
 
 def axis_of(vec: tuple[float, float, float]) -> tuple[str, float] | None:

@@ -5,19 +5,17 @@ build adds the back-off-and-retry state. Done when the push arrives."""
 from __future__ import annotations
 
 from .. import units as U
-from .base import AXIS_INDEX, DIRECTION, INT, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering
+from .base import (AXIS_INDEX, DIRECTION, INT, LowerContext, Lowering, ParamSpec, axis_of, direction_axis,
+                    first_on_face, quantity, register_lowering)
 
 
 def lower(ctx: LowerContext) -> None:
     P = ctx.program
-    if not ctx.fingers:
-        return
-    text = ctx.text
-    i, f = ctx.fingers[0]
-    got = ctx.normal(i)
+    got = first_on_face(ctx)
     if got is None:
         return
-    nax, nsign = got
+    i, f, nax, nsign = got
+    text = ctx.text
     d = ctx.param("direction")
     if d is None:
         prev = ctx.last_face(f)

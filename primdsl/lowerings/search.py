@@ -5,7 +5,8 @@ face has ended."""
 from __future__ import annotations
 
 from .. import units as U
-from .base import AXES, AXIS_INDEX, DIRECTION, VECTOR, LowerContext, Lowering, ParamSpec, direction_axis, quantity, register_lowering
+from .base import (AXES, AXIS_INDEX, DIRECTION, VECTOR, LowerContext, Lowering, ParamSpec, direction_axis,
+                    first_on_face, quantity, register_lowering)
 
 #: the parameters the activity reads (`primdsl.runtime.activities.search`)
 ACTIVITY_PARAMS = ("smooth", "prominence", "merge", "end_force", "end_distance", "min_rise", "climb")
@@ -13,14 +14,11 @@ ACTIVITY_PARAMS = ("smooth", "prominence", "merge", "end_force", "end_distance",
 
 def lower(ctx: LowerContext) -> None:
     P = ctx.program
-    if not ctx.fingers:
-        return
-    text = ctx.text
-    i, f = ctx.fingers[0]
-    got = ctx.normal(i)
+    got = first_on_face(ctx)
     if got is None:
         return
-    ax, sign = got
+    i, f, ax, sign = got
+    text = ctx.text
     d = ctx.param("direction") or "+z"
     sax, ssign = direction_axis(d)
     if sax == ax:
