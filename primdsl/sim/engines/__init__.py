@@ -154,6 +154,17 @@ def run_job(job: Job, trace: Any = None, view: bool = False, capture: Any = None
     return r
 
 
+def hard_limit(job: Job, override: float | None = None) -> float:
+    """Seconds of wall time after which an engine kills the worker running `job`: the
+    engine's `override`, else the trial's wall limit plus half of it (at least 10 s)."""
+    if override is not None:
+        return override
+    from primdsl.sim.run import WALL_LIMIT
+
+    wall = float(dict(job.spec.limits).get("wall_limit", WALL_LIMIT))
+    return wall + max(10.0, 0.5 * wall)
+
+
 def worker_setup(sys_path: Sequence[str] = ()) -> None:
     """One BLAS thread per worker, and the parent's import path."""
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):

@@ -20,7 +20,7 @@ from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import IO, Any, Sequence
 
-from . import EngineError, Job, OnResult, lost, run_job, worker_setup
+from . import EngineError, Job, OnResult, hard_limit, lost, run_job, worker_setup
 
 #: imported once by the fork server, so that a worker starts with them loaded
 _PRELOAD = ["numpy", "mujoco", "primdsl.api", "primdsl.lower", "primdsl.analysis.matching",
@@ -169,19 +169,11 @@ class LocalEngine:
             self._pool.append(_Worker(self._ctx, self._sys_path, self._tdir))
 
     def _run_pool(self, jobs: list[Job], on_result: OnResult) -> None:
-        from primdsl.sim.run import WALL_LIMIT
-
         self._start(jobs[0].spec.sys_path, min(self.workers, len(jobs)))
         todo: deque[Job] = deque(jobs)
         pool = self._pool
         restarts = 0
         left = len(jobs)
-
-        def hard(job: Job) -> float:
-            if self.hard_limit is not None:
-                return self.hard_limit
-            wall = float(dict(job.spec.limits).get("wall_limit", WALL_LIMIT))
-            return wall + max(10.0, 0.5 * wall)
 
         def replace(w: _Worker) -> None:
             nonlocal restarts
@@ -233,7 +225,7 @@ class LocalEngine:
                     on_result(job, msg[1])
                 now = time.monotonic()
                 for w in list(pool):
-                    if w.jobs and now - w.since > hard(w.jobs[0]):
+                    if w.jobs and now - w.since > hard_limit(w.jobs[0], self.hard_limit):
                         w.kill()
                         replace(w)
                         lose(w, "wall_limit", f"the trial ran {now - w.since:.1f} s of wall time; its worker was killed")

@@ -16,7 +16,7 @@ import time
 from collections import deque
 from typing import Any, Sequence
 
-from . import EngineError, Job, MissingExtra, OnResult, lost
+from . import EngineError, Job, MissingExtra, OnResult, hard_limit, lost
 
 _MAX_RESTARTS = 50
 _STARTUP_LIMIT = 120.0  # s for an actor to start
@@ -124,8 +124,6 @@ class RayEngine:
         return actor
 
     def run(self, jobs: Sequence[Job], on_result: OnResult) -> None:
-        from primdsl.sim.run import WALL_LIMIT
-
         if not jobs:
             return
         ray = self._ray
@@ -137,12 +135,6 @@ class RayEngine:
         queued: dict[Any, deque[tuple[Any, Job]]] = {a: deque() for a in self._pool}
         since: dict[Any, float] = {}  # actor -> when its running job started
         restarts = 0
-
-        def hard(job: Job) -> float:
-            if self.hard_limit is not None:
-                return self.hard_limit
-            wall = float(dict(job.spec.limits).get("wall_limit", WALL_LIMIT))
-            return wall + max(10.0, 0.5 * wall)
 
         def replace(actor: Any) -> None:
             nonlocal restarts
@@ -202,7 +194,7 @@ class RayEngine:
                     on_result(job, msg[1])
                 now = time.monotonic()
                 for actor, line in list(queued.items()):
-                    if line and now - since[actor] > hard(line[0][1]):
+                    if line and now - since[actor] > hard_limit(line[0][1], self.hard_limit):
                         elapsed = now - since[actor]
                         ray.kill(actor, no_restart=True)
                         lose(actor, "wall_limit", f"the trial ran {elapsed:.1f} s of wall time; its actor was killed")
