@@ -63,6 +63,20 @@ class MujocoBackend:
                  park_offset: tuple[float, float, float] = (0.0, 0.0, 0.03),
                  time_physics: bool = False) -> None:
         gains = gains or getattr(scene, "rig_gains", None) or RigGains()  # a scene may choose its tips' contact
+        spec = self._begin(scene, hand, gains, seed, noise, control_period, trace, park_offset, max_speed,
+                           speed_check_every, time_physics)
+        self.layout: RigLayout = add_rig(spec, hand, self.origin, tuple(self.palm_home), gains)
+        self._compile(spec, time_physics)
+        self._setup_channels()
+        scene.bind(self.model, self.data)
+        self._last_time = float(self.data.time)
+        self._init_run_state(view, realtime)
+
+    def _begin(self, scene: Scene, hand: SimHand, gains: RigGains, seed: int, noise: float | None,
+               control_period: float, trace: TraceHook | None, park_offset: tuple[float, float, float],
+               max_speed: float, speed_check_every: int, time_physics: bool) -> "mujoco.MjSpec":
+        """The backend's settings and the scene's frames, and the empty spec the hand goes
+        into (a subclass that builds its own hand calls this too)."""
         self.scene, self.hand, self.gains = scene, hand, gains
         self.control_period = float(control_period)
         self.noise = float(noise if noise is not None else getattr(scene, "sensor_noise", 0.01))
@@ -75,16 +89,10 @@ class MujocoBackend:
         self._rng = np.random.default_rng(seed)
         self.origin = np.asarray(scene.nominal_frame(), dtype=float)
         self.palm_home = np.asarray(scene.palm_home(), dtype=float)
-
         spec = mujoco.MjSpec()
         spec.modelname = f"{scene.name}_{hand.name}"
         spec.compiler.degree = False  # every angle a scene puts in the spec is in radians
-        self.layout: RigLayout = add_rig(spec, hand, self.origin, tuple(self.palm_home), gains)
-        self._compile(spec, time_physics)
-        self._setup_channels()
-        scene.bind(self.model, self.data)
-        self._last_time = float(self.data.time)
-        self._init_run_state(view, realtime)
+        return spec
 
     def _compile(self, spec, time_physics: bool) -> None:
         """Add the scene to a spec that holds the hand, compile it, and split the control

@@ -60,21 +60,10 @@ class ArticulatedBackend(MujocoBackend):
                  plane: str | None = None,
                  view: bool = False, realtime: bool = False, trace: TraceHook | None = None,
                  max_speed: float = 100.0, speed_check_every: int = 8, time_physics: bool = False) -> None:
-        self.scene, self.gains, self.ctl = scene, gains, control
-        self.hand = SimHand(hand.name, tuple(f for f in hand.fingers if f.used), hand.arm_axes, hand.palm_home)
-        self.control_period = float(control_period)
-        self.noise = float(noise if noise is not None else getattr(scene, "sensor_noise", 0.01))
-        self.trace = trace
-        self.park_offset = (0.0, 0.0, 0.0)
-        self.physics_wall = 0.0
-        self._time_physics = time_physics
-        self.max_speed, self._check_every = max_speed, max(1, speed_check_every)
-        self._rng = np.random.default_rng(seed)
-        self.origin = np.asarray(scene.nominal_frame(), dtype=float)
-        self.palm_home = np.asarray(scene.palm_home(), dtype=float)
-        spec = mujoco.MjSpec()
-        spec.modelname = f"{scene.name}_{hand.name}"
-        spec.compiler.degree = False
+        self.ctl = control
+        used = SimHand(hand.name, tuple(f for f in hand.fingers if f.used), hand.arm_axes, hand.palm_home)
+        spec = self._begin(scene, used, gains, seed, noise, control_period, trace, (0.0, 0.0, 0.0), max_speed,
+                           speed_check_every, time_physics)
         self.layout: ArticulatedLayout = build_articulated(
             spec, self.hand, model_path, finger_joints, self.origin, tuple(self.palm_home), gains,
             tip_sensors=tip_sensors, plane=plane)
