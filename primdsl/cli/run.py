@@ -188,10 +188,7 @@ def run(args: argparse.Namespace) -> int:
                                  out=args.out, resume=args.resume, capture=capture)
     except Interrupted as exc:
         summary, interrupted = exc.summary, True
-    except OutError as exc:
-        print(f"primdsl run: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except MissingExtra as exc:
+    except (OutError, MissingExtra) as exc:  # MissingExtra before the EngineError it is
         print(f"primdsl run: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except EngineError as exc:
