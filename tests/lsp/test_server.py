@@ -224,7 +224,7 @@ def test_definition_and_references(server):
     refs = server.request("textDocument/references", {**_at(uri, _pos(TOWEL, "param r2", 6)),
                                                       "context": {"includeDeclaration": True}})
     code_lines = {i for i, ln in enumerate(TOWEL.split("\n")) if "r2" in ln and not ln.lstrip().startswith("#")}
-    assert len(refs) == 4 and {r["range"]["start"]["line"] for r in refs} == code_lines
+    assert len(refs) == 5 and {r["range"]["start"]["line"] for r in refs} == code_lines
     refs = server.request("textDocument/references", {**_at(uri, _pos(TOWEL, "state C", 6)),
                                                       "context": {"includeDeclaration": False}})
     assert len(refs) == 2  # transition B -> C, transition C -> D
