@@ -91,6 +91,9 @@ class FingerInfo:
     force_sensing: bool = True
     max_force: float | None = None  # N, None when unknown
     tip_radius: float = 0.0  # m: position() is the tip's centre; contact is this far out
+    #: task axes along which the tip's contact surface is straight (a pad); along the
+    #: others it is round of `tip_radius`. A backend that says nothing: flat pads
+    tip_flat: tuple[Axis, ...] = AXES
 
 
 class BackendFault(RuntimeError):

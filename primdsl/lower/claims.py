@@ -29,6 +29,9 @@ class Claim:
     prog: P.AxisProgram
     strong: bool
     action: str  # the primitive action, as written
+    #: a trajectory that refines a hold: it takes the axis from a strong p hold of another
+    #: action (the log-roll's arc on a fixed surface) and yields to any other strong claim
+    refines: bool = False
 
 
 @record(frozen=False, kw_only=False)
@@ -194,8 +197,8 @@ class Context:
     def touched(self, finger: str, i: int) -> None:
         self._last_face[finger] = self.face(i)
 
-    def claim(self, finger: str, axis: str, prog: P.AxisProgram, strong: bool = True) -> None:
-        self._out.claims[(finger, axis)] = Claim(prog, strong, self.text)
+    def claim(self, finger: str, axis: str, prog: P.AxisProgram, strong: bool = True, refines: bool = False) -> None:
+        self._out.claims[(finger, axis)] = Claim(prog, strong, self.text, refines)
 
     def hold_rest(self, finger: str, used: set[str]) -> None:
         for ax in AXES:
@@ -233,6 +236,10 @@ def merge(parts: list[Lowered], sink: Sink, span) -> dict[tuple[str, str], Claim
             old = merged.get(key)
             if old is None or (not old.strong and c.strong):
                 merged[key] = c
+            elif old.strong and c.strong and (old.refines or c.refines):
+                # a refining trajectory takes a hold's place and yields to anything else
+                ref, other = (old, c) if old.refines else (c, old)
+                merged[key] = ref if other.refines or _is_hold(other.prog) else other
             elif c.strong and old.strong and _differs(old.prog, c.prog):
                 f, ax = key
                 sink.error(
@@ -243,6 +250,10 @@ def merge(parts: list[Lowered], sink: Sink, span) -> dict[tuple[str, str], Claim
                     help="give each axis one owner, or override it with a spec row",
                 )
     return merged
+
+
+def _is_hold(p: P.AxisProgram) -> bool:
+    return p.mode == "p" and p.target is None and p.velocity is None
 
 
 def _differs(a: P.AxisProgram, b: P.AxisProgram) -> bool:

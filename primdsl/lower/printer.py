@@ -86,11 +86,14 @@ def expr(e: P.PExpr | None, dim=U.NONE, signed: bool = False) -> str:
         return f"-{inner}" if " " not in inner or inner.endswith(U.unit_of(dim)) else f"-({inner})"
     if e.op in ("abs", "min", "max"):
         return f"{e.op}(" + ", ".join(expr(a, dim) for a in e.args) + ")"
+    if e.op in ("sin", "cos"):
+        return ("+" if signed else "") + f"{e.op}(" + expr(e.args[0]) + ")"
     a, b = e.args
     if e.op in ("*", "/"):
         # one factor carries the unit; show constants plainly
         sa = expr(a, U.NONE if a.kind == "const" else dim)
         sb = expr(b, U.NONE if b.kind == "const" else dim)
+        sa, sb = (f"({x})" if y.kind == "op" and y.op in ("+", "-") else x for x, y in ((sa, a), (sb, b)))
         s = f"{sa}{e.op}{sb}"
     else:
         s = f"{expr(a, dim)} {e.op} {expr(b, dim)}"

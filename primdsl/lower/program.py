@@ -52,7 +52,8 @@ class Result:
 @_node
 class Measure:
     """position(who), force(f), force(f, face), contact(f), distance(a, b), width(a, b),
-    moved(who), elapsed; `component` picks x, y, z or norm of a vector."""
+    moved(who), elapsed, radius(f), round(f, axis) (0 when f's tip is straight along the
+    axis, a pad; 1 when it is round there); `component` picks x, y, z or norm of a vector."""
 
     kind: Literal["measure"] = "measure"
     func: str
@@ -65,7 +66,7 @@ class Measure:
 @_node
 class Op:
     kind: Literal["op"] = "op"
-    op: Literal["+", "-", "*", "/", "neg", "abs", "min", "max"]
+    op: Literal["+", "-", "*", "/", "neg", "abs", "min", "max", "sin", "cos"]  # sin, cos of radians
     args: tuple["PExpr", ...]
 
 

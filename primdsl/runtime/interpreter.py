@@ -110,6 +110,7 @@ class Interpreter:
         self.dt = float(backend.control_period)
         info = {f.name: f for f in backend.fingers()}
         self.tip = {n: f.tip_radius for n, f in info.items()}
+        self.flat = {n: f.tip_flat for n, f in info.items()}
         self.fingers = [f for f in program.fingers]
         self.has_hand = HAND in info
         self.axes = {(f, a): _Axis() for f in [*self.fingers, HAND] for a in AXES}
@@ -215,6 +216,9 @@ class Interpreter:
             if op == "abs":
                 f0 = fs[0]
                 return lambda: abs(f0())
+            if op in ("sin", "cos"):
+                f0, fn = fs[0], (math.sin if op == "sin" else math.cos)
+                return lambda: fn(f0())
             a, b = fs
             if op == "+":
                 return lambda: a() + b()
@@ -284,6 +288,9 @@ class Interpreter:
         if func == "radius":
             r = self.tip.get(args[0], 0.0)
             return lambda: r
+        if func == "round":
+            k = 0.0 if args[1] in self.flat.get(args[0], AXES) else 1.0
+            return lambda: k
         if func == "moved":
             who = args[0]
             return lambda: math.dist(self._pos(who), self.entry_pos.get(who) or self._pos(who))

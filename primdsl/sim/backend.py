@@ -224,7 +224,8 @@ class MujocoBackend:
                 continue
             axes = tuple(a for a in AXES if a in (self.hand.arm_axes if not f.axes else f.axes))
             out.append(FingerInfo(f.name, axes, f.force_sensing, f.max_force,
-                                  tip_radius=float(f.tip_size[0])))  # sphere/capsule radius
+                                  tip_radius=float(f.tip_size[0]),  # sphere/capsule radius
+                                  tip_flat=(f.tip_axis,) if f.tip == "capsule" else ()))  # straight along its axis
         if self.hand.arm_axes:
             out.append(FingerInfo(HAND, tuple(a for a in AXES if a in self.hand.arm_axes), False))
         return out

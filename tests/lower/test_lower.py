@@ -54,8 +54,10 @@ def test_the_cap_lowers_to_michelmans_fig_6():
     assert press["F0"]["z"]["force"]["value"] < 0 and press["F1"]["z"]["force"]["value"] < 0
     assert pull["F0"]["z"]["force"]["value"] > 0 and pull["F1"]["z"]["force"]["value"] > 0
     assert press["F0"]["x"]["mode"] == "p" and press["F0"]["x"]["relative"]
-    # log-rolling: opposite directions along x by r*theta
-    assert press["F0"]["x"]["target"]["op"] == "*" and press["F1"]["x"]["target"]["op"] in ("neg", "*")
+    # log-rolling: opposite directions along x (by r*theta for a pad; the roll's own tests)
+    assert press["F0"]["x"]["target"]["op"] == "+" and press["F1"]["x"]["target"]["op"] == "neg"
+    # F0's y (the fixed surface) is the roll's: p, relative (zero for a pad, the arc for a round tip)
+    assert press["F0"]["y"]["mode"] == "p" and press["F0"]["y"]["relative"]
 
 
 def test_the_towel_search_has_the_papers_impedance():

@@ -433,7 +433,7 @@ class ArticulatedBackend(MujocoBackend):
     # ------------------------------------------------------------- protocol
     def fingers(self) -> Sequence[FingerInfo]:
         out = [FingerInfo(f.name, self._in_plane, f.force_sensing and f.name in self._read_names(), f.max_force,
-                          tip_radius=self._radius[f.name]) for f in self.hand.fingers]
+                          tip_radius=self._radius[f.name], tip_flat=()) for f in self.hand.fingers]  # round end caps
         if self.hand.arm_axes:
             out.append(FingerInfo(HAND, tuple(a for a in AXES if a in self.hand.arm_axes), False))
         return out
