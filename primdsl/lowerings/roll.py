@@ -2,11 +2,16 @@
 contact rolls L = `radius * angle` along its face, opposing fingers opposite ways. A tip
 straight along the stroke (`round(f, axis)` 0: a pad) moves along the tangent by L; a
 round one (radius r) on the arc about the axis at rho = radius + r, by the angle L / rho
-(the arc's chord), its normal motion taking a fixed surface's hold (docs/articulated.md)."""
+from where it is about the actors' centroid (the arc's chord), its normal motion taking a
+fixed surface's hold (docs/articulated.md)."""
 from __future__ import annotations
 
 from .. import units as U
 from .base import AXIS_INDEX, DIRECTION, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering
+
+
+#: the two axes of the plane of rotation, in the order a rotation about +axis turns them
+_PLANE = {"x": ("y", "z"), "y": ("z", "x"), "z": ("x", "y")}
 
 
 def lower(ctx: LowerContext) -> None:
@@ -26,6 +31,18 @@ def lower(ctx: LowerContext) -> None:
     def op(o: str, *args):
         return P.Op(op=o, args=tuple(args))
 
+    def pos(f: str, a: str):
+        return P.Measure(func="position", args=(f,), component=a)
+
+    # the object's axis: the centroid of the actors' tip centres (opposing tips: the middle)
+    plane = _PLANE[rax]
+    names = [f for _, f in ctx.fingers]
+    mid = {}
+    for a in plane:
+        total = pos(names[0], a)
+        for f in names[1:]:
+            total = op("+", total, pos(f, a))
+        mid[a] = ctx.scaled(total, 1.0 / len(names))
     for i, f in ctx.fingers:
         n_in = ctx.inward(ctx.face(i))
         n_out = (-n_in[0], -n_in[1], -n_in[2])
@@ -34,20 +51,23 @@ def lower(ctx: LowerContext) -> None:
         if got is None or normal is None:
             ctx.error("M002", f"{text}: the roll moves finger {f} off the task axes")
             continue
-        (tax, tsign), (nax, nsign) = got, normal
+        (tax, tsign), (nax, _) = got, normal
         round_ = P.Measure(func="round", args=(f, tax))  # 1: round along the stroke, 0: flat
-        rho = op("+", radius, P.Measure(func="radius", args=(f,)))
-        turn = op("/", dist, rho)  # the tip's angle about the object's axis
-        # L + round * (rho sin(turn) - L); round * 2 rho sin(turn / 2)^2 (= rho (1 - cos(turn)))
-        along = op("+", dist, op("*", round_, op("-", op("*", rho, op("sin", turn)), dist)))
-        half = op("sin", op("/", turn, P.Const(value=2.0)))
-        inward = op("*", round_, op("*", op("*", P.Const(value=2.0), rho), op("*", half, half)))
-        ctx.claim(f, tax, P.AxisProgram(mode="p", target=ctx.scaled(along, tsign), relative=True, speed=speed,
+        # a round tip: its centre turned by beta = L / (radius + r) about the axis, from where it is
+        beta = ctx.scaled(op("/", dist, op("+", radius, P.Measure(func="radius", args=(f,)))), rsign)
+        half = op("sin", op("/", beta, P.Const(value=2.0)))
+        c1 = ctx.scaled(op("*", half, half), -2.0)  # cos(beta) - 1
+        sb = op("sin", beta)
+        va, vb = (op("-", pos(f, a), mid[a]) for a in plane)
+        move = {plane[0]: op("-", op("*", va, c1), op("*", vb, sb)), plane[1]: op("+", op("*", va, sb), op("*", vb, c1))}
+        line = ctx.scaled(dist, tsign)  # a pad: L along the tangent
+        along = op("+", line, op("*", round_, op("-", move[tax], line)))
+        inward = op("*", round_, move[nax])
+        ctx.claim(f, tax, P.AxisProgram(mode="p", target=along, relative=True, speed=speed,
                                          delay=delay, source=text, span=ctx.span))
-        # the normal speed: the tangent's times inward / along, so both arrive together (a flat
-        # tip: no normal motion, its hold kept)
-        nspeed = op("*", speed, op("/", inward, along))
-        ctx.claim(f, nax, P.AxisProgram(mode="p", target=ctx.scaled(inward, nsign), relative=True, speed=nspeed,
+        # the normal speed: the tangent's times |inward / along|, so both arrive together
+        nspeed = op("*", speed, op("abs", op("/", inward, along)))
+        ctx.claim(f, nax, P.AxisProgram(mode="p", target=inward, relative=True, speed=nspeed,
                                          delay=delay, source=text, span=ctx.span), refines=True)
         ctx.hold_rest(f, {tax, nax})
         ctx.touched(f, i)

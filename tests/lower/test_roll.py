@@ -41,9 +41,10 @@ def lowered(text: str = TASK):
     return program
 
 
-def targets(program, infos):
-    """(x target, x speed, y target, y speed) per finger, evaluated as the run would."""
-    it = Interpreter(program, ScriptedBackend(infos))
+def targets(program, infos, start=None):
+    """(x target, x speed, y target, y speed) per finger, evaluated as the run would, the
+    tips where `start` puts them (the cap's axis at the origin)."""
+    it = Interpreter(program, ScriptedBackend(infos, start=start))
     fingers = program.state("A").fingers
     out = {}
     for f in ("F0", "F1"):
@@ -60,10 +61,15 @@ def test_a_pad_rolls_straight_by_r_theta():
     assert t["F0"][2] == 0.0 and t["F0"][1] == pytest.approx(0.06)
 
 
+def rounds(tip):
+    return [FingerInfo("F0", tip_radius=tip, tip_flat=()), FingerInfo("F1", tip_radius=tip, tip_flat=())]
+
+
 @pytest.mark.parametrize("tip", [0.012, 0.010])
 def test_a_round_tip_rolls_on_the_arc_about_the_axis(tip):
-    t = targets(lowered(), [FingerInfo("F0", tip_radius=tip, tip_flat=()), FingerInfo("F1", tip_radius=tip, tip_flat=())])
     rho, L = 0.016 + tip, 0.016 * math.pi / 2
+    # across the axis (the cap pushed 3 mm toward F0: the axis is the tips' middle)
+    t = targets(lowered(), rounds(tip), start={"F0": (0.0, -rho - 0.003, 0.0), "F1": (0.0, rho - 0.003, 0.0)})
     x, vx, y, vy = t["F0"]
     # the end of the stroke is on the circle of radius rho about the axis, an arc of length L
     assert x > 0 and y > 0  # along +x, and toward the object (F0's inward normal is +y)
@@ -72,6 +78,16 @@ def test_a_round_tip_rolls_on_the_arc_about_the_axis(tip):
     assert vy / vx == pytest.approx(y / x, rel=1e-9)  # both axes arrive together
     assert t["F1"][0] == pytest.approx(-x)
     assert t["F1"][2] is None  # F1's y stays the grasp's force: it follows the surface
+
+
+def test_a_roll_from_half_back_ends_half_forward():
+    rho, L = 0.028, 0.016 * math.pi / 2
+    b = L / rho / 2  # the tips half a roll back: F0 at -90 deg - b about the axis, F1 opposite
+    f0 = (-rho * math.sin(b), -rho * math.cos(b), 0.0)
+    t = targets(lowered(), rounds(0.012), start={"F0": f0, "F1": (-f0[0], -f0[1], 0.0)})
+    x, _, y, _ = t["F0"]
+    assert x == pytest.approx(2 * rho * math.sin(b), rel=1e-9) and y == pytest.approx(0.0, abs=1e-12)
+    assert t["F1"][0] == pytest.approx(-x, rel=1e-9)
 
 
 def test_the_arc_takes_the_fixed_surface_and_yields_to_the_force():
