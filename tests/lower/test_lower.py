@@ -55,7 +55,8 @@ def test_the_cap_lowers_to_michelmans_fig_6():
     assert pull["F0"]["z"]["force"]["value"] > 0 and pull["F1"]["z"]["force"]["value"] > 0
     assert press["F0"]["x"]["mode"] == "p" and press["F0"]["x"]["relative"]
     # log-rolling: opposite directions along x (by r*theta for a pad; the roll's own tests)
-    assert press["F0"]["x"]["target"]["op"] == "+" and press["F1"]["x"]["target"]["op"] == "neg"
+    line = [press[f]["x"]["target"]["args"][0] for f in ("F0", "F1")]  # the pad's stroke, r*theta
+    assert line[0]["op"] == "*" and line[1]["op"] == "neg" and line[1]["args"][0] == line[0]
     # F0's y (the fixed surface) is the roll's: p, relative (zero for a pad, the arc for a round tip)
     assert press["F0"]["y"]["mode"] == "p" and press["F0"]["y"]["relative"]
 
