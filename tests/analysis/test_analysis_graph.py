@@ -32,7 +32,7 @@ def test_the_cap_graph_has_its_bounded_loop() -> None:
     bound = next(t.bound for t in doc.task.transitions if (t.source, t.target) == ("test_free", "regrasp"))
     g = task_graph(doc)
     loop = next(e for e in g.edges if (e.source, e.target) == ("test_free", "regrasp"))
-    assert bound and loop.bound == bound and "when f_rise >= f_free" in loop.label
+    assert bound and loop.bound == bound and "when abs(f_rise) >= f_free" in loop.label
     assert all(f"at most {bound}" in text for text in (to_dot(g), to_mermaid(g), to_svg(g)))
 
 

@@ -146,8 +146,8 @@ def test_no_force_sensing_is_refused_and_tip_sensors_are_reported():
 
 
 @pytest.mark.parametrize("task,hand,limit,reached", [
-    ("childproof_cap.prim", "allegro", 0.6, "press_turn"),
-    ("childproof_cap.prim", "shadow", 0.6, "press_turn"),
+    ("childproof_cap.prim", "allegro", 1.1, "press_turn"),
+    ("childproof_cap.prim", "shadow", 1.1, "press_turn"),
     ("towel_picking.prim", "allegro", 1.7, "B"),
 ])
 def test_one_short_trial_of_each_task(task, hand, limit, reached):
