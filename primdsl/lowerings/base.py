@@ -80,8 +80,10 @@ class LowerContext(Protocol):
     time is reported, M010), `unknown(name)`, `param_span(name)`, `face(i)` (the face of
     actor i), `inward(face)` (its inward normal), `normal(i)` (``(axis, sign)`` of actor
     i's inward normal, or None after reporting M002), `last_face(f)`, `scaled(e, k)`
-    (``e * k``, folded). Producing: `claim(f, axis, prog, strong=True, refines=False)` (`refines`: a trajectory that takes a strong hold's place), `hold_rest(f,
-    used)` (weak holds on the other axes), `touched(f, i)` (f now touches actor i's face),
+    (``e * k``, folded). Producing: `claim(f, axis, prog, strong=True, refines=False)`
+    (`refines`: a trajectory that takes a strong hold's place and yields to any other
+    strong claim), `hold_rest(f, used)` (weak holds on the other axes), `touched(f, i)` (f
+    now touches actor i's face),
     `done` and `activities` (lists to append to), `grasp` (a `GraspInfo`),
     `error(code, message, span=None, help=None)` and `warning(...)`.
     """

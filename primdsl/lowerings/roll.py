@@ -59,7 +59,8 @@ def lower(ctx: LowerContext) -> None:
         c1 = ctx.scaled(op("*", half, half), -2.0)  # cos(beta) - 1
         sb = op("sin", beta)
         va, vb = (op("-", pos(f, a), mid[a]) for a in plane)
-        move = {plane[0]: op("-", op("*", va, c1), op("*", vb, sb)), plane[1]: op("+", op("*", va, sb), op("*", vb, c1))}
+        move = {plane[0]: op("-", op("*", va, c1), op("*", vb, sb)),
+                plane[1]: op("+", op("*", va, sb), op("*", vb, c1))}
         line = ctx.scaled(dist, tsign)  # a pad: L along the tangent
         along = op("+", line, op("*", round_, op("-", move[tax], line)))
         inward = op("*", round_, move[nax])

@@ -98,6 +98,7 @@ def test_lift_test_of_the_compiled_program(cap_plan, turns, said, stage):
     from primdsl.sim.backend import MujocoBackend
 
     be = MujocoBackend(scene, cap_kit.make_hand(cap_plan.spec), seed=7)
+    assert [i.tip_flat for i in be.fingers() if i.name in ("F0", "F1")] == [("x",)] * 2  # pads along x: a straight roll
     r = run_program(prog, be, wall_limit=30.0)
     assert r.failure == said, (r.failure, r.state, r.message)
     assert scene.stage is stage  # ground truth at the decision (no step after it)

@@ -39,6 +39,8 @@ def test_a_press_holds_its_force(name):
     be = backend(scene, (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
                          SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06))), path)
     be.start()
+    # round end caps: a log-roll moves them on their arc (FingerInfo.tip_flat empty)
+    assert [(i.tip_flat, i.tip_radius > 0.005) for i in be.fingers() if i.name in ("f1", "f2")] == [((), True)] * 2
     x0, y0, z0 = be.position("f1")
     be.command("f1", "z", AxisCommand("p", position=z0, velocity=-0.02, goal=0.025))
     for _ in range(1500):
