@@ -71,6 +71,12 @@ class AxisCommand:
         self.stiffness, self.damping, self.mass, self.goal = stiffness, damping, mass, goal
         self.dither, self.dither_frequency, self.dither_phase = dither, dither_frequency, dither_phase
 
+    def at(self, position: float) -> "AxisCommand":
+        """This command with `position` in place of its position: what a backend's
+        `resend` means (see `resend_command`)."""
+        return AxisCommand(self.mode, position, self.velocity, self.force, self.stiffness, self.damping, self.mass,
+                           self.goal, self.dither, self.dither_frequency, self.dither_phase)
+
     def setpoint(self, k: int, period: float) -> float:
         """The p/i target in the k-th period after the command (0: the one it is sent in),
         for a backend that `follows_ramps`: what the class docstring says, as code."""
@@ -91,6 +97,16 @@ class FingerInfo:
     force_sensing: bool = True
     max_force: float | None = None  # N, None when unknown
     tip_radius: float = 0.0  # m: position() is the tip's centre; contact is this far out
+
+
+def resend_command(backend: "Backend", last: AxisCommand, finger: str, axis: Axis, position: float) -> None:
+    """The one definition of the optional `resend(finger, axis, position)` of a backend that
+    `follows_ramps`: the axis' last command again, sent now, with `position` in place of its
+    position (`AxisCommand.at`). The interpreter calls it, where the backend has it, for a
+    p or i axis without a dither whose velocity and goal are those of its last command: a
+    ramp an activity holds back for a period (a paused push) goes on from where it stands.
+    A backend may do it faster than a new command, with the same result."""
+    backend.command(finger, axis, last.at(position))
 
 
 class BackendFault(RuntimeError):

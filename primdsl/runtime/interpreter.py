@@ -116,6 +116,9 @@ class Interpreter:
         self._enter_hook = getattr(backend, "enter_state", None)
         self._stop_hook = getattr(backend, "stop", None)
         self._ramps = bool(getattr(backend, "follows_ramps", False))
+        # `resend(finger, axis, position)`: the last command again from another position
+        # (`primdsl.backend.resend_command`), for a ramp held back a period
+        self._resend = getattr(backend, "resend", None) if self._ramps else None
         self._tick = 0  # control periods stepped
         self._entry: dict = {}  # (finger, axis) -> its entry in _active
         self._next = -math.inf  # when a moving axis next starts or arrives
@@ -536,7 +539,8 @@ class Interpreter:
         the others their setpoint."""
         axes, entry = self.axes, self._entry
         todo = None  # the p/i axes, sent after every f axis
-        for key in self._dirty:
+        dirty = self._dirty
+        for key in dirty:
             if sent is not None and key in sent:
                 continue
             ax = axes[key]
@@ -546,7 +550,7 @@ class Interpreter:
                 e = entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], ax)
                 todo = [e] if todo is None else [*todo, e]
         if todo is not None:
-            self._send(todo, t)
+            self._send(todo, t, dirty if self._resend is not None else None)
 
     def _hand_offsets(self, t: float) -> None:
         for i, a in enumerate(AXES):
@@ -554,8 +558,10 @@ class Interpreter:
             x, v = self._setpoint(ax, t)
             self._hand_off[i], self._hand_vel[i] = x - ax.start, v
 
-    def _send(self, entries: list, t: float) -> None:
-        """Command the p/i axes of `entries` (hand axes first: fingers ride on them)."""
+    def _send(self, entries: list, t: float, held: dict | None = None) -> None:
+        """Command the p/i axes of `entries` (hand axes first: fingers ride on them); a
+        finger axis that `held` marks as only held back, with no dither and the velocity
+        and goal of its last command, through the backend's `resend`."""
         command = self.be.command
         setpoint = self._setpoint
         dithers = self._dither
@@ -583,6 +589,13 @@ class Interpreter:
                 x += hand_off[i]
                 v += hand_vel[i]
                 g = None  # the sum changes course when either arrives: sent again then
+            if held is not None and held.get((f, a)) and not (dithers and (f, a) in dithers):
+                s = ax.sent
+                if s is not None and s[1] == v and s[2] == g:  # the same command from another position
+                    ax.last = x
+                    ax.sent = (x, v, g, tick)
+                    self._resend(f, a, x)
+                    continue
             ax.last = x
             ax.sent = (x, v, g, tick)
             dither = dithers.get((f, a)) if dithers else None
@@ -638,7 +651,7 @@ class Interpreter:
         self._pcache.clear()
         self._fcache.clear()
         self._dither: dict = {}  # (finger, axis) -> (amplitude, frequency, t0): an insertion's up and down
-        self._dirty: set = set()  # axes to send again this period
+        self._dirty: dict = {}  # axes to send again this period -> only held back (a paused ramp)
         try:
             self.be.start()
             self.t = self.be.time()
@@ -784,13 +797,13 @@ class _Driver:
     def hold_back(self, finger: str, axis: str) -> None:
         it = self._it
         it.axes[(finger, axis)].t0 += it.dt
-        it._dirty.add((finger, axis))
+        it._dirty.setdefault((finger, axis), True)
 
     def set_force(self, finger: str, axis: str, force: float) -> None:
         ax = self._axes[(finger, axis)]
         if force != ax.force:
             ax.force = force
-            self._it._dirty.add((finger, axis))
+            self._it._dirty[(finger, axis)] = False
 
     def dither(self, finger: str, axis: str, amplitude: float, frequency: float, t0: float) -> None:
         self._it._dither[(finger, axis)] = (amplitude, frequency, t0)

@@ -16,7 +16,7 @@ from functools import cached_property
 from typing import Sequence
 
 from primdsl.records import record
-from ..backend import AXES, HAND, AxisCommand, FingerInfo
+from ..backend import AXES, HAND, AxisCommand, FingerInfo, resend_command
 from ..lower import program as P
 from primdsl.names import AXIS_INDEX
 
@@ -234,6 +234,10 @@ class ScriptedBackend:
             if self.follows_ramps and (cmd.velocity or cmd.dither):
                 self._ramps[key] = [cmd, 0]
             self.pos[finger][key[1]] = cmd.setpoint(0, self.control_period)
+
+    def resend(self, finger: str, axis: str, position: float) -> None:
+        """`primdsl.backend.resend_command`: the axis' last command from `position`."""
+        resend_command(self, self.commands[(finger, axis)], finger, axis, position)
 
     def step(self) -> None:
         self.t += self.control_period

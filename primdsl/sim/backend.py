@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 import mujoco
 import numpy as np
 
-from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp
+from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp, resend_command
 from primdsl.sim.rig import AXIS_INDEX, RigGains, RigLayout, add_rig
 from primdsl.sim.scene import Scene, SimHand, Verdict
 
@@ -177,6 +177,8 @@ class MujocoBackend:
         #             dither amplitude, dither phase step a period, dither phase,
         #             the period it arrives in (1 until found), whether that is found]
         self._ramps: dict[int, list] = {}
+        self._cmds: list = [None] * nc  # channel -> the last command it was given
+        self._other_cmds: dict = {}  # (finger, axis) -> the last command of an axis without a channel of its own
         self._finger_index = {f.name: k for k, f in enumerate(self.hand.fingers)}
         self._sensing = {f.name: f.force_sensing for f in self.hand.fingers}
         self._sensor_adr = {}
@@ -252,6 +254,7 @@ class MujocoBackend:
         if route is not None:  # the common case: an axis of a moving finger
             self._apply(route[0], cmd, route[1])
             return
+        self._other_cmds[(finger, axis)] = cmd
         if finger in self._finger_ch:
             self.ignored[f"{finger}.{axis}"] = self.ignored.get(f"{finger}.{axis}", 0) + 1
             return
@@ -276,9 +279,28 @@ class MujocoBackend:
         self._fixed_owner[axis] = finger
         self._apply(i, cmd, self._base[i] + fixed.home[AXIS_INDEX[axis]])
 
+    def resend(self, finger: str, axis: str, position: float) -> None:
+        """`primdsl.backend.resend_command`: the axis' last command from `position`. On a
+        channel whose ramp is still moving (no dither), the same as `_apply` of that
+        command: the ramp's row starts again from `position` (its rate, goal and
+        feed-forward, the motor's control and the gains are the command's already)."""
+        route = self._route.get((finger, axis))
+        if route is None:
+            resend_command(self, self._other_cmds[(finger, axis)], finger, axis, position)
+            return
+        i, base = route
+        r = self._ramps.get(i)
+        if r is None or not r[1] or r[5]:  # arrived, or a dither: the command again, in full
+            self._apply(i, self._cmds[i].at(position), base)
+            return
+        x = position - base
+        self._pos_mv[i] = x
+        r[0], r[3], r[8], r[9] = x, 0, 1, False
+
     def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
         mode = cmd.mode
         ramps = self._ramps
+        self._cmds[i] = cmd
         if mode == "p":
             code, K, damp = _P, self._kp0[i], self._kv0[i]
             x = cmd.position - base

@@ -289,3 +289,31 @@ def test_a_dither_moves_the_target_up_and_down_around_the_setpoint():
     cmd(b, "f2", "z", "p", position=z0)  # a command without one stops it
     run(b, 0.05)
     assert float(b._ctrl_pos[i]) == pytest.approx(base)
+
+
+@pytest.mark.parametrize("mode", ["p", "i"])
+def test_a_resend_is_the_last_command_from_another_position_bit_for_bit(mode):
+    """`resend` (a ramp held back a period) leaves the backend as the full command
+    `AxisCommand.at(position)` does: target, motor control, gains and the ramp's periods
+    after it, while the ramp moves and once it has arrived."""
+    kw = {"force": 0.3, "stiffness": 200.0, "damping": 5.0} if mode == "i" else {}
+    fast, full = backend(noise=0.0), backend(noise=0.0)
+    z0 = fast.position("f2")[2]
+    i = fast._route[("f2", "z")][0]
+    first = AxisCommand(mode, position=z0, velocity=0.02, goal=z0 + 0.001, **kw)  # 50 periods
+    for b in (fast, full):
+        b.command("f2", "z", first)
+    x = z0
+    for k in range(120):
+        if k % 3 == 1:  # held back: the same command from where the target stands
+            x = float(fast._ctrl_pos[i]) + fast._route[("f2", "z")][1]
+            fast.resend("f2", "z", x)
+            full.command("f2", "z", first.at(x))
+        for b in (fast, full):
+            b.step()
+        assert float(fast._ctrl_pos[i]) == float(full._ctrl_pos[i]), k
+        assert float(fast._ctrl_mot[i]) == float(full._ctrl_mot[i]), k
+        assert np.array_equal(fast.model.actuator_gainprm, full.model.actuator_gainprm)
+        assert np.array_equal(fast.model.actuator_biasprm, full.model.actuator_biasprm)
+        assert (i in fast._ramps) == (i in full._ramps), k
+    assert i not in fast._ramps and float(fast._ctrl_mot[i]) == pytest.approx(0.3 if mode == "i" else 0.0)  # arrived
