@@ -182,6 +182,31 @@ class Interpreter:
                 return c[i] * scale
         return comp
 
+    def _held_component(self, func: str, who: str, i: int, scale: float | None,
+                        test: Callable[[float, float], bool], v: float, hold: float) -> Callable[[], bool]:
+        """`_component`'s test of one component against a number, held for `hold` s, in
+        one closure: the same test, then `held` of `compile_cond`, line for line."""
+        cache, read = (self._pcache, self.be.position) if func == "position" else (self._fcache, self.be.force)
+        get = cache.get
+        since = [None]
+        enough = hold - 1e-9
+        k = 1.0 if scale is None else scale
+        unscaled = scale is None
+
+        def held_component() -> bool:
+            c = get(who)
+            if c is None:
+                c = cache[who] = read(who)
+            if test(c[i], v) if unscaled else test(c[i] * k, v):
+                t = self.t
+                if since[0] is None:
+                    since[0] = t
+                return t - since[0] >= enough
+            since[0] = None
+            return False
+
+        return held_component
+
     def _elapsed_against(self, test: Callable[[float, float], bool], v: float) -> Callable[[], bool]:
         """``elapsed <op> number`` in one closure: the time in the state, as `_measure` has it."""
         def elapsed() -> bool:
@@ -343,6 +368,8 @@ class Interpreter:
         if k == "compare":
             a = self.compile(c.left)
             one = _one_component(c.left)
+            if c.right.kind == "const" and one is not None and c.hold > 0:  # ... held for a while: one closure
+                return self._held_component(*one, _OPERATOR[c.op], c.right.value, c.hold)
             if c.right.kind == "const" and one is not None:  # the commonest: one reading's component against a number
                 raw = self._component(*one, against=(_OPERATOR[c.op], c.right.value))
             elif c.right.kind == "const" and c.left.kind == "measure" and c.left.func == "elapsed":
@@ -744,6 +771,19 @@ class Interpreter:
                     return finish()
                 return None
             return decide
+
+        if len(watch) == 1:
+            (g0, c0), = watch
+
+            def decide_watched_once(t: float) -> str | None:
+                if c0():
+                    return leave(g0, g0.target, "watch")
+                if t > limit:
+                    return leave(None, target, "timeout")
+                if done():
+                    return finish()
+                return None
+            return decide_watched_once
 
         def decide_watched(t: float) -> str | None:
             for g, cond in watch:

@@ -27,24 +27,32 @@ class Insert:
         self.ref_x = drv.position(act.finger)[self.pi]
         self.stalled = False
         self.lift_along = act.sign * self.lift
+        self._force, self._position = drv.force, drv.position
+        self._arrived = False  # the push has arrived (it stays so for the rest of the state)
+        self._lift = None  # the lift force last set (the activity owns its axis' force while it runs)
         drv.set_result(act.action, "stalled", 0.0)
         drv.dither(act.finger, act.axis, self.amp, self.freq, self.t0)
 
     def tick(self) -> None:
-        drv, finger, pi = self.drv, self.finger, self.pi
+        finger, pi = self.finger, self.pi
         mean = self.mean
-        mean = self.mean = mean + 0.1 * (drv.force(finger)[pi] * self.psign - mean)  # about 10 periods of averaging
-        arrived = drv.arrived(finger, self.push_axis)
+        mean = self.mean = mean + 0.1 * (self._force(finger)[pi] * self.psign - mean)  # about 10 periods of averaging
+        arrived = self._arrived
+        if not arrived:
+            arrived = self._arrived = self.drv.arrived(finger, self.push_axis)
         if self.push_limit > 0 and mean > self.push_limit and not arrived:
-            drv.hold_back(finger, self.push_axis)  # hold the push where it is
-            self.paused_for += drv.dt
-        x = drv.position(finger)[pi]
+            self.drv.hold_back(finger, self.push_axis)  # hold the push where it is
+            self.paused_for += self.drv.dt
+        x = self._position(finger)[pi]
         if arrived or abs(x - self.ref_x) >= self.stall_distance:
             self.ref_x, self.paused_for = x, 0.0  # real progress: start counting again
         elif self.stall_time > 0 and self.paused_for >= self.stall_time and not self.stalled:
             self.stalled = True
-            drv.set_result(self.act.action, "stalled", 1.0)
-        drv.set_force(finger, self.axis, self.lift_along if mean > self.wedge else 0.0)
+            self.drv.set_result(self.act.action, "stalled", 1.0)
+        lift = self.lift_along if mean > self.wedge else 0.0
+        if lift != self._lift:
+            self._lift = lift
+            self.drv.set_force(finger, self.axis, lift)
 
     def finish(self) -> None:
         self.drv.stop_dither(self.finger, self.axis)
