@@ -403,6 +403,61 @@ class Interpreter:
 
         return held
 
+    def guard(self, c: P.PCond) -> Callable[[], bool]:
+        """`compile_cond(c)` as one function: its `and`, `or` and `not`, its tests of one
+        reading's component, of `elapsed` or of a result against a number and a single
+        `arrived` written out as one Python expression (the period's cached reading read
+        inline), the rest called as `compile_cond` makes it; the same tests in the same
+        order, with the same short cuts."""
+        ns: dict = {}
+        expr = self._expr_of(c, ns)
+        if len(ns) == 1 and expr == "f0()":
+            return ns["f0"]
+        return eval(f"lambda: {expr}", ns)  # noqa: S307 - an expression of names in `ns`, made here
+
+    def _expr_of(self, c: P.PCond, ns: dict) -> str:
+        def name(value) -> str:
+            key = f"f{len(ns)}" if callable(value) and not isinstance(value, _Axis) else f"v{len(ns)}"
+            ns[key] = value
+            return key
+
+        k = c.kind
+        if k == "true":
+            return "True"
+        if k == "not":
+            return f"(not {self._expr_of(c.item, ns)})"
+        if k in ("all", "any"):
+            if not c.items:
+                return "True" if k == "all" else "False"
+            return "(" + (" and " if k == "all" else " or ").join(self._expr_of(x, ns) for x in c.items) + ")"
+        if k == "arrived" or c.hold <= 0:
+            if k == "arrived":
+                keys = [(f, a) for f in (c.fingers or [*self.fingers, HAND]) for a in AXES]
+                moving = [ax for ax in (self.axes[key] for key in keys) if not ax.arrived]
+                if len(moving) == 1:
+                    return f"{name(moving[0])}.arrived"
+            elif k == "compare" and c.right.kind == "const" and c.op in _OP_TEXT:
+                op, v = _OP_TEXT[c.op], c.right.value
+                one = _one_component(c.left)
+                if one is not None:
+                    func, who, i, scale = one
+                    cache, read = (self._pcache, self.be.position) if func == "position" else (self._fcache, self.be.force)
+
+                    def miss(who: str, cache: dict = cache, read: Callable = read):
+                        c = cache[who] = read(who)
+                        return c
+
+                    reading = f"({name(cache.get)}({name(who)}) or {name(miss)}({name(who)}))[{int(i)}]"
+                    if scale is not None:
+                        reading = f"{reading} * {name(scale)}"
+                    return f"({reading} {op} {name(v)})"
+                if c.left.kind == "measure" and c.left.func == "elapsed":
+                    return f"({name(self)}.t - {name(self)}.t_enter {op} {name(v)})"
+            elif k == "truth" and c.expr.kind == "result":
+                key = f"{c.expr.action}.{c.expr.name}"
+                return f"({name(self.results.get)}({name(key)}, 0.0) > 0.5)"
+        return f"{name(self.compile_cond(c))}()"
+
     # ------------------------------------------------------------------ states
     def enter(self, name: str) -> None:
         st = self.states[name]
@@ -415,9 +470,9 @@ class Interpreter:
             if s.at == "start":
                 self.values[s.name] = self.compile(s.value)()
         self._setup_axes(st)
-        self.watch = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "watch"]
-        self.exits = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "exit"]
-        self.done = self.compile_cond(st.done)
+        self.watch = [(g, self.guard(g.cond)) for g in st.guards if g.kind == "watch"]
+        self.exits = [(g, self.guard(g.cond)) for g in st.guards if g.kind == "exit"]
+        self.done = self.guard(st.done)
         self.acts = [self._start_activity(a) for a in st.activities]
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
@@ -883,6 +938,8 @@ _AGAINST: dict[str, Callable[[Callable[[], float], float], Callable[[], bool]]] 
     "==": lambda a, v: lambda: a() == v, "!=": lambda a, v: lambda: a() != v,
 }
 
+
+_OP_TEXT = {">": ">", ">=": ">=", "<": "<", "<=": "<=", "==": "==", "!=": "!="}
 
 _OPERATOR: dict[str, Callable[[float, float], bool]] = {
     ">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le, "==": operator.eq, "!=": operator.ne,
