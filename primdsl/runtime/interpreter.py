@@ -122,6 +122,7 @@ class Interpreter:
         self._tick = 0  # control periods stepped
         self._entry: dict = {}  # (finger, axis) -> its entry in _active
         self._next = -math.inf  # when a moving axis next starts or arrives
+        self._due = -math.inf  # when to send next: -inf while every axis or an activity's are to be sent, else _next
         self.search_log: dict[str, tuple[list[float], list[float]]] = {}
         self._driver: _Driver | None = None  # what activities see of the interpreter
         # this period's readings, read from the backend at most once a period
@@ -403,21 +404,23 @@ class Interpreter:
 
         return held
 
-    def guard(self, c: P.PCond) -> Callable[[], bool]:
+    def guard(self, c: P.PCond | str, ns: dict | None = None) -> Callable[[], bool]:
         """`compile_cond(c)` as one function: its `and`, `or` and `not`, its tests of one
         reading's component, of `elapsed` or of a result against a number and a single
-        `arrived` written out as one Python expression (the period's cached reading read
-        inline), the rest called as `compile_cond` makes it; the same tests in the same
-        order, with the same short cuts."""
-        ns: dict = {}
-        expr = self._expr_of(c, ns)
-        if len(ns) == 1 and expr == "f0()":
-            return ns["f0"]
-        return eval(f"lambda: {expr}", ns)  # noqa: S307 - an expression of names in `ns`, made here
+        `arrived` written out as one Python expression (`_expr_of`: the period's cached
+        reading read inline), the rest called as `compile_cond` makes it; the same tests
+        in the same order, with the same short cuts. `c` may be such an expression of the
+        names in `ns` already."""
+        if ns is None:
+            ns = {}
+        expr = c if isinstance(c, str) else self._expr_of(c, ns)
+        if expr.startswith("f") and expr.endswith("()") and expr[1:-2].isdigit():
+            return ns[expr[:-2]]
+        return eval(_code(f"lambda: {expr}", "eval"), ns)  # noqa: S307 - an expression of names in `ns`, made here
 
     def _expr_of(self, c: P.PCond, ns: dict) -> str:
         def name(value) -> str:
-            key = f"f{len(ns)}" if callable(value) and not isinstance(value, _Axis) else f"v{len(ns)}"
+            key = f"f{len(ns)}" if callable(value) and not isinstance(value, (_Axis, Interpreter)) else f"v{len(ns)}"
             ns[key] = value
             return key
 
@@ -470,9 +473,13 @@ class Interpreter:
             if s.at == "start":
                 self.values[s.name] = self.compile(s.value)()
         self._setup_axes(st)
-        self.watch = [(g, self.guard(g.cond)) for g in st.guards if g.kind == "watch"]
+        ns: dict = {}  # the state's guards as expressions of the names in it (`guard`)
+        self._watch_expr = [(g, self._expr_of(g.cond, ns)) for g in st.guards if g.kind == "watch"]
+        self._done_expr = self._expr_of(st.done, ns)
+        self._guard_ns = ns
+        self.watch = [(g, self.guard(expr, ns)) for g, expr in self._watch_expr]
         self.exits = [(g, self.guard(g.cond)) for g in st.guards if g.kind == "exit"]
-        self.done = self.guard(st.done)
+        self.done = self.guard(self._done_expr, ns)
         self.acts = [self._start_activity(a) for a in st.activities]
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
@@ -503,6 +510,7 @@ class Interpreter:
         for (f, a), ax in self.axes.items():
             ax.riding = self.hand_moving and f != HAND
         self._send_all = True
+        self._due = -math.inf
         self._hand_off = [0.0, 0.0, 0.0]
         self._hand_vel = [0.0, 0.0, 0.0]
 
@@ -615,6 +623,7 @@ class Interpreter:
             self._send_dirty(t)
         if self._dirty:
             self._dirty.clear()
+        self._due = self._next
 
     def _send_dirty(self, t: float, sent: dict | None = None) -> None:
         """Command the axes an activity changed (those not in `sent`): an f axis its force,
@@ -752,7 +761,8 @@ class Interpreter:
                 for act in self.acts:
                     act.tick()
                 nxt = self._decide_now(t)
-                hops = 0
+                if nxt is not None:
+                    hops = 0
                 while nxt is not None:
                     hops += 1
                     if hops > 64:
@@ -766,7 +776,7 @@ class Interpreter:
                     self._finish_activities()
                     self.enter(nxt)
                     nxt = self._decide(fresh=True)
-                if self._send_all or t >= self._next or self._dirty:
+                if t >= self._due:  # every axis, an activity's or a moving one's event (see `_due`)
                     command_all()
                 if on_tick is not None:
                     on_tick(self)
@@ -814,43 +824,21 @@ class Interpreter:
         return None
 
     def _decider(self) -> Callable[[float], str | None]:
-        """`_decide` of the state just entered, for the loop: its guards, deadline and done
-        test bound once (`t` is the period's time), the same tests in the same order."""
-        watch, done, limit = self.watch, self.done, self.deadline + 1e-9
-        leave, finish, target = self._leave, self._finish_state, self.cur.timeout_target
-        if not watch:
-            def decide(t: float) -> str | None:
-                if t > limit:
-                    return leave(None, target, "timeout")
-                if done():
-                    return finish()
-                return None
-            return decide
-
-        if len(watch) == 1:
-            (g0, c0), = watch
-
-            def decide_watched_once(t: float) -> str | None:
-                if c0():
-                    return leave(g0, g0.target, "watch")
-                if t > limit:
-                    return leave(None, target, "timeout")
-                if done():
-                    return finish()
-                return None
-            return decide_watched_once
-
-        def decide_watched(t: float) -> str | None:
-            for g, cond in watch:
-                if cond():
-                    return leave(g, g.target, "watch")
-            if t > limit:
-                return leave(None, target, "timeout")
-            if done():
-                return finish()
-            return None
-
-        return decide_watched
+        """`_decide` of the state just entered, for the loop: one function made from the
+        state's guard expressions (`_expr_of`), its deadline and done test, `t` the
+        period's time; the same tests in the same order, sharing the names (a hold's
+        start) with `watch` and `done`."""
+        ns = dict(self._guard_ns)
+        ns.update(_leave=self._leave, _finish=self._finish_state, _limit=self.deadline + 1e-9,
+                  _target=self.cur.timeout_target)
+        lines = ["def decide(t):"]
+        for k, (g, expr) in enumerate(self._watch_expr):
+            ns[f"_g{k}"] = g
+            lines += [f"    if {expr}:", f"        return _leave(_g{k}, _g{k}.target, 'watch')"]
+        lines += ["    if t > _limit:", "        return _leave(None, _target, 'timeout')",
+                  f"    if {self._done_expr}:", "        return _finish()", "    return None"]
+        exec(_code("\n".join(lines), "exec"), ns)  # noqa: S102 - source made here from the state's guards
+        return ns["decide"]
 
     def _finish_state(self) -> str:
         """The state is done: end its activities, sense `at end`, take the first exit that holds."""
@@ -893,12 +881,14 @@ class _Driver:
         it = self._it
         it.axes[(finger, axis)].t0 += it.dt
         it._dirty.setdefault((finger, axis), True)
+        it._due = -math.inf
 
     def set_force(self, finger: str, axis: str, force: float) -> None:
         ax = self._axes[(finger, axis)]
         if force != ax.force:
             ax.force = force
             self._it._dirty[(finger, axis)] = False
+            self._it._due = -math.inf
 
     def dither(self, finger: str, axis: str, amplitude: float, frequency: float, t0: float) -> None:
         self._it._dither[(finger, axis)] = (amplitude, frequency, t0)
@@ -921,6 +911,22 @@ class _RunError(Exception):
     def __init__(self, message: str, kind: str) -> None:
         super().__init__(message)
         self.kind = kind
+
+
+_CODE: dict[tuple[str, str], object] = {}
+
+
+def _code(source: str, mode: str):
+    """`compile(source)`, once per process for each source: a state's guards make the
+    same source at every visit and in every trial (names, not values), and compiling
+    costs 30-60 us where running the compiled code costs a tenth of a microsecond."""
+    key = (source, mode)
+    code = _CODE.get(key)
+    if code is None:
+        if len(_CODE) > 4096:  # pragma: no cover - thousands of distinct guards
+            _CODE.clear()
+        code = _CODE[key] = compile(source, "<primdsl guard>", mode)
+    return code
 
 
 def _div(a: float, b: float) -> float:

@@ -126,12 +126,21 @@ class MujocoBackend:
         # flattened in its own order (no list per row); a step's row starts at row * _noise_row
         self._noise_block: list = []
         self._noise_base = 0  # step number of the block's first row
+        self._noise_size = 0  # len(_noise_block)
         self._noise_row = 3 * len(self.hand.fingers)
         self._viewer = self._open_viewer() if view else None
         self._realtime = realtime
         self._wall0 = 0.0
-        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data)
+        self._hooks = self._step_hooks()
         self._watched = self.trace is not None or self._viewer is not None
+
+    def _step_hooks(self) -> tuple:
+        """What `step` looks up once a run: the scene's hooks, mj_step, model, data, how
+        it steps (1: one mj_step, n: one mj_step of n physics steps, 0: `_substeps`), the
+        clock's start and how often the speed is checked."""
+        how = (1 if self._nsub == 1 else self._nsub) if self._one_step else 0
+        return (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data, how,
+                self._t0, self._check_every)
 
     # ----------------------------------------------------------------- setup
     def _setup_channels(self) -> None:
@@ -246,7 +255,7 @@ class MujocoBackend:
         self._now = 0.0
         self._wall0 = _time.perf_counter()
         # looked up once a run: the scene's hooks and mj_step as they are now
-        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data)
+        self._hooks = self._step_hooks()
         self._watched = self.trace is not None or self._viewer is not None
 
     def command(self, finger: str, axis: str, cmd: AxisCommand) -> None:
@@ -343,9 +352,9 @@ class MujocoBackend:
 
     def _advance_ramps(self) -> None:
         """`AxisCommand.setpoint` for every channel on a ramp or a dither, from the
-        precomputed rows of `_ramps` (it runs every period): before the period `_arrival`
-        finds (in the first period the ramp moves), the ramp's ``start + rate * times`` as
-        `ramp` computes it, from then on its goal."""
+        precomputed rows of `_ramps` (`step` does this every period, inline): before the
+        period `_arrival` finds (in the first period the ramp moves), the ramp's ``start +
+        rate * times`` as `ramp` computes it, from then on its goal."""
         ramps, pos = self._ramps, self._pos_mv
         ended = None
         for i, r in ramps.items():
@@ -372,15 +381,40 @@ class MujocoBackend:
                 del ramps[i]
 
     def step(self) -> None:
-        if self._ramps:
-            self._advance_ramps()
-        before, after, mj_step, m, d = self._hooks
-        if self._one_step:
+        ramps = self._ramps
+        if ramps:  # `_advance_ramps`, line for line (a call less every period)
+            pos = self._pos_mv
+            ended = None
+            for i, r in ramps.items():
+                n = r[3]
+                r[3] = n + 1
+                if not n:
+                    continue
+                dx = r[1]
+                if not dx:
+                    x = r[0]
+                elif n < r[8] or not r[9] and n < _arrival_of(r):
+                    x = r[0] + dx * n
+                else:
+                    x = r[0] = r[2]
+                    r[1] = 0.0
+                    self._mot_mv[i] -= r[4]
+                    if not r[5]:
+                        ended = [i] if ended is None else [*ended, i]
+                if r[5]:
+                    x += r[5] * math.sin(r[7] + r[6] * n)
+                pos[i] = x
+            if ended:
+                for i in ended:
+                    del ramps[i]
+        before, after, mj_step, m, d, nsub, t0, every = self._hooks
+        if nsub == 1:
             before(m, d)
-            if self._nsub == 1:
-                mj_step(m, d)
-            else:
-                mj_step(m, d, self._nsub)
+            mj_step(m, d)
+            after(m, d)
+        elif nsub:
+            before(m, d)
+            mj_step(m, d, nsub)
             after(m, d)
         else:
             self._substeps(m, d)
@@ -390,8 +424,8 @@ class MujocoBackend:
             raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
                                "(bad accelerations)", kind="simulation_unstable")
         self._last_time = t
-        self._now = t - self._t0
-        if not n % self._check_every:
+        self._now = t - t0
+        if not n % every:
             self._check_speed(t)
         if self._watched:
             if self.trace is not None:
@@ -454,11 +488,11 @@ class MujocoBackend:
                 return (0.0, 0.0, 0.0)
             raise ValueError(f"unknown finger {finger!r}")
         view, k = read
-        j = (self._steps - self._noise_base) * self._noise_row + k
+        j = (self._steps - self._noise_base) * self._noise_row + k  # >= 0: the block starts at a step gone by
         block = self._noise_block
-        if not 0 <= j < len(block):  # one draw per finger per step, in blocks
+        if j >= self._noise_size:  # one draw per finger per step, in blocks
             block = self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).ravel().tolist()
-            self._noise_base, j = self._steps, k
+            self._noise_base, self._noise_size, j = self._steps, len(block), k
         fx, fy, fz = view.tolist()
         return (fx + block[j], fy + block[j + 1], fz + block[j + 2])
 
