@@ -16,6 +16,16 @@ An episode lasts about 0.1 s of wall time this way, so the best of a few repeats
 stable on a loaded machine where a full run/replay pair (`bench/replay.py`) is not.
 
 ``--profile`` writes a cProfile of one such episode per task (sorted by own time).
+
+For numbers that do not move with the machine's load, count instructions instead of
+time: ``--states DIR`` keeps the recorded states (recorded once, read back after) and
+``--only N`` runs just N episodes on them and prints nothing else, so that
+
+    valgrind --tool=cachegrind --cache-sim=no python bench/controller_cost.py towel --states S --only 1
+    valgrind --tool=cachegrind --cache-sim=no python bench/controller_cost.py towel --states S --only 3
+
+differ by the instructions of two episodes (``I refs``; divide by 2 and the ticks; run
+with PYTHONHASHSEED=0). ``--only N --copy`` counts the copy alone the same way.
 """
 from __future__ import annotations
 
@@ -23,6 +33,7 @@ import argparse
 import cProfile
 import io
 import os
+import pickle
 import pstats
 import sys
 import time
@@ -118,24 +129,51 @@ def copy_only(p, seed: int, rows: list) -> float:
     return time.thread_time() - t0
 
 
-def measure(which: str, seed: int, reps: int, profile_out: io.StringIO | None = None) -> dict:
+def recorded(which: str, seed: int, states: Path | None):
+    """The plan, the recorded episode's ticks and success, and its states (from `states`
+    if recorded there before, else recorded now and kept there)."""
     from primdsl.sim.run import plan
 
     task, hand = TASKS[which]
     p = plan(ROOT / "tasks" / f"{task}.prim", ROOT / "hand_profiles" / f"{hand}.toml")
+    path = None if states is None else states / f"{which}.seed{seed}.pkl"
+    if path is not None and path.exists():
+        ticks, success, rows = pickle.loads(path.read_bytes())
+        return p, ticks, success, rows
     r, rows = record(p, seed)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(pickle.dumps((r.ticks, r.success, rows)))
+    return p, r.ticks, r.success, rows
+
+
+def only(which: str, seed: int, n: int, states: Path | None, copy: bool) -> None:
+    """`n` episodes on the recorded states (or `n` copies alone), after one not counted."""
+    p, ticks, _, rows = recorded(which, seed, states)
+    controller(p, seed, rows, ticks)  # imports, compiled guards: not what a tick costs
+    for _ in range(n):
+        if copy:
+            copy_only(p, seed, rows)
+        else:
+            controller(p, seed, rows, ticks)
+
+
+def measure(which: str, seed: int, reps: int, profile_out: io.StringIO | None = None,
+            states: Path | None = None) -> dict:
+    task, hand = TASKS[which]
+    p, ticks, success, rows = recorded(which, seed, states)
     runs, copies = [], []
     for _ in range(reps):
-        runs.append(controller(p, seed, rows, r.ticks))
+        runs.append(controller(p, seed, rows, ticks))
         copies.append(copy_only(p, seed, rows))
     if profile_out is not None:
         pr = cProfile.Profile()
-        controller(p, seed, rows, r.ticks, pr)
+        controller(p, seed, rows, ticks, pr)
         st = pstats.Stats(pr, stream=profile_out)
         st.strip_dirs().sort_stats("tottime").print_stats(30)
-    n = r.ticks
+    n = ticks
     run, copy = min(runs), min(copies)
-    return {"task": task, "hand": hand, "seed": seed, "ticks": n, "success": r.success,
+    return {"task": task, "hand": hand, "seed": seed, "ticks": n, "success": success,
             "run_us": run / n * 1e6, "copy_us": copy / n * 1e6, "controller_us": (run - copy) / n * 1e6}
 
 
@@ -145,16 +183,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--reps", type=int, default=20)
     ap.add_argument("--profile", type=Path, help="write a cProfile of one episode of each task here")
+    ap.add_argument("--states", type=Path, help="keep the recorded states in this directory (read back when there)")
+    ap.add_argument("--only", type=int, metavar="N", help="run N episodes on the recorded states, print nothing "
+                    "(for counting instructions)")
+    ap.add_argument("--copy", action="store_true", help="with --only: the copies alone")
     a = ap.parse_args(argv)
-    prof = io.StringIO() if a.profile else None
-    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     unknown = [w for w in a.which if w not in TASKS]
     if unknown:
         ap.error(f"unknown task {unknown[0]!r}: one of {', '.join(TASKS)}")
+    if a.only is not None:
+        for w in a.which or DEFAULT:
+            only(w, a.seed, a.only, a.states, a.copy)
+        return 0
+    prof = io.StringIO() if a.profile else None
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for w in a.which or DEFAULT:
         if prof is not None:
             prof.write(f"## {w}: {TASKS[w][0]} on {TASKS[w][1]}, seed {a.seed}\n")
-        m = measure(w, a.seed, a.reps, prof)
+        m = measure(w, a.seed, a.reps, prof, a.states)
         print(f"{m['task']} on {m['hand']}, seed {m['seed']}, {m['ticks']} ticks: controller {m['controller_us']:.2f} us "
               f"per tick (run on recorded states {m['run_us']:.2f}, the copy alone {m['copy_us']:.2f}), best of {a.reps}")
     print(f"load average {os.getloadavg()[0]:.1f}")

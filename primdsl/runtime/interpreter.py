@@ -763,19 +763,19 @@ class Interpreter:
                 nxt = self._decide_now(t)
                 if nxt is not None:
                     hops = 0
-                while nxt is not None:
-                    hops += 1
-                    if hops > 64:
-                        failure, message = "zero_time_loop", f"states follow each other without time passing, at {nxt}"
-                        raise _Stop()
-                    if nxt == self.prog.goal or nxt in self.failures:
+                    while nxt is not None:
+                        hops += 1
+                        if hops > 64:
+                            failure, message = "zero_time_loop", f"states follow each other without time passing, at {nxt}"
+                            raise _Stop()
+                        if nxt == self.prog.goal or nxt in self.failures:
+                            self._finish_activities()
+                            if nxt != self.prog.goal:
+                                failure = nxt
+                            raise _Stop()
                         self._finish_activities()
-                        if nxt != self.prog.goal:
-                            failure = nxt
-                        raise _Stop()
-                    self._finish_activities()
-                    self.enter(nxt)
-                    nxt = self._decide(fresh=True)
+                        self.enter(nxt)
+                        nxt = self._decide(fresh=True)
                 if t >= self._due:  # every axis, an activity's or a moving one's event (see `_due`)
                     command_all()
                 if on_tick is not None:

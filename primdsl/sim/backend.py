@@ -350,52 +350,26 @@ class MujocoBackend:
             self._bias[a, 2] = -damp
             self._mode[i], self._K[i], self._D[i] = code, K, damp
 
-    def _advance_ramps(self) -> None:
-        """`AxisCommand.setpoint` for every channel on a ramp or a dither, from the
-        precomputed rows of `_ramps` (`step` does this every period, inline): before the
-        period `_arrival` finds (in the first period the ramp moves), the ramp's ``start +
-        rate * times`` as `ramp` computes it, from then on its goal."""
-        ramps, pos = self._ramps, self._pos_mv
-        ended = None
-        for i, r in ramps.items():
-            n = r[3]
-            r[3] = n + 1
-            if not n:
-                continue  # the period it was sent in runs at the commanded target
-            dx = r[1]
-            if not dx:
-                x = r[0]
-            elif n < r[8] or not r[9] and n < _arrival_of(r):
-                x = r[0] + dx * n
-            else:  # arrived: hold there
-                x = r[0] = r[2]
-                r[1] = 0.0
-                self._mot_mv[i] -= r[4]
-                if not r[5]:
-                    ended = [i] if ended is None else [*ended, i]
-            if r[5]:
-                x += r[5] * math.sin(r[7] + r[6] * n)
-            pos[i] = x
-        if ended:
-            for i in ended:
-                del ramps[i]
-
     def step(self) -> None:
         ramps = self._ramps
-        if ramps:  # `_advance_ramps`, line for line (a call less every period)
+        # `AxisCommand.setpoint` for every channel on a ramp or a dither, from the
+        # precomputed rows of `_ramps`: before the period `_arrival` finds (in the first
+        # period the ramp moves), the ramp's ``start + rate * times`` as `ramp` computes
+        # it, from then on its goal
+        if ramps:
             pos = self._pos_mv
             ended = None
             for i, r in ramps.items():
                 n = r[3]
                 r[3] = n + 1
                 if not n:
-                    continue
+                    continue  # the period it was sent in runs at the commanded target
                 dx = r[1]
                 if not dx:
                     x = r[0]
                 elif n < r[8] or not r[9] and n < _arrival_of(r):
                     x = r[0] + dx * n
-                else:
+                else:  # arrived: hold there
                     x = r[0] = r[2]
                     r[1] = 0.0
                     self._mot_mv[i] -= r[4]
