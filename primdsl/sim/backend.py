@@ -187,6 +187,7 @@ class MujocoBackend:
         #             the period it arrives in (1 until found), whether that is found]
         self._ramps: dict[int, list] = {}
         self._cmds: list = [None] * nc  # channel -> the last command it was given
+        self._plain_apply = type(self)._apply is MujocoBackend._apply  # resend may restart a row in place
         self._other_cmds: dict = {}  # (finger, axis) -> the last command of an axis without a channel of its own
         self._finger_index = {f.name: k for k, f in enumerate(self.hand.fingers)}
         self._sensing = {f.name: f.force_sensing for f in self.hand.fingers}
@@ -290,17 +291,24 @@ class MujocoBackend:
 
     def resend(self, finger: str, axis: str, position: float) -> None:
         """`primdsl.backend.resend_command`: the axis' last command from `position`. On a
-        channel whose ramp is still moving (no dither), the same as `_apply` of that
-        command: the ramp's row starts again from `position` (its rate, goal and
-        feed-forward, the motor's control and the gains are the command's already)."""
+        channel whose ramp is still moving (no dither) and whose gains are what `_apply`
+        would set now, the same as `_apply` of that command: the ramp's row starts again
+        from `position` (its rate, goal and feed-forward, the motor's control and the
+        gains are the command's already). A subclass with its own `_apply` (the
+        articulated hands, whose p gains follow the fingers' effective mass) gets the
+        full command."""
         route = self._route.get((finger, axis))
         if route is None:
             resend_command(self, self._other_cmds[(finger, axis)], finger, axis, position)
             return
         i, base = route
         r = self._ramps.get(i)
-        if r is None or not r[1] or r[5]:  # arrived, or a dither: the command again, in full
-            self._apply(i, self._cmds[i].at(position), base)
+        cmd = self._cmds[i]
+        if (r is None or not r[1] or r[5] or not self._plain_apply  # arrived, a dither, a subclass's _apply
+                or (self._K[i] != self._kp0[i] or self._D[i] != self._kv0[i] or r[4] != self._kv0[i] * cmd.velocity
+                    if cmd.mode == "p" else
+                    self._K[i] != cmd.stiffness or self._D[i] != max(cmd.damping, self._fd[i]))):  # gains since
+            self._apply(i, cmd.at(position), base)  # the command again, in full
             return
         x = position - base
         self._pos_mv[i] = x

@@ -317,3 +317,23 @@ def test_a_resend_is_the_last_command_from_another_position_bit_for_bit(mode):
         assert np.array_equal(fast.model.actuator_biasprm, full.model.actuator_biasprm)
         assert (i in fast._ramps) == (i in full._ramps), k
     assert i not in fast._ramps and float(fast._ctrl_mot[i]) == pytest.approx(0.3 if mode == "i" else 0.0)  # arrived
+
+
+def test_a_resend_on_a_backend_with_its_own_apply_is_the_full_command():
+    """A subclass that does more per command (the articulated hands' gains follow the
+    fingers' effective mass) is given the full command, never the in-place restart."""
+    class Counting(MujocoBackend):
+        applied: list = []
+
+        def _apply(self, i, cmd, base):
+            self.applied.append((i, cmd.position))
+            super()._apply(i, cmd, base)
+
+    b = Counting(ProbeScene(wall_x=WALL_X), hand(), seed=0, noise=0.0)
+    b.start()
+    z0 = b.position("f2")[2]
+    b.command("f2", "z", AxisCommand("p", position=z0, velocity=0.02, goal=z0 + 0.001))
+    b.step()
+    b.applied.clear()
+    b.resend("f2", "z", z0 + 1e-5)
+    assert b.applied == [(b._route[("f2", "z")][0], z0 + 1e-5)]
