@@ -25,7 +25,8 @@ time: ``--states DIR`` keeps the recorded states (recorded once, read back after
     valgrind --tool=cachegrind --cache-sim=no python bench/controller_cost.py towel --states S --only 3
 
 differ by the instructions of two episodes (``I refs``; divide by 2 and the ticks; run
-with PYTHONHASHSEED=0). ``--only N --copy`` counts the copy alone the same way.
+with PYTHONHASHSEED=0; runs of the same code still differ by a few per cent: take the
+mean of several). ``--only N --copy`` counts the copy alone the same way.
 """
 from __future__ import annotations
 
