@@ -117,9 +117,13 @@ class Interpreter:
         self._enter_hook = getattr(backend, "enter_state", None)
         self._stop_hook = getattr(backend, "stop", None)
         self._ramps = bool(getattr(backend, "follows_ramps", False))
+        # `resend(finger, axis, position)`: the last command again from another position
+        # (`primdsl.backend.resend_command`), for a ramp held back a period
+        self._resend = getattr(backend, "resend", None) if self._ramps else None
         self._tick = 0  # control periods stepped
         self._entry: dict = {}  # (finger, axis) -> its entry in _active
         self._next = -math.inf  # when a moving axis next starts or arrives
+        self._due = -math.inf  # when to send next: -inf while every axis or an activity's are to be sent, else _next
         self.search_log: dict[str, tuple[list[float], list[float]]] = {}
         self._driver: _Driver | None = None  # what activities see of the interpreter
         # this period's readings, read from the backend at most once a period
@@ -179,6 +183,31 @@ class Interpreter:
                     c = cache[who] = read(who)
                 return c[i] * scale
         return comp
+
+    def _held_component(self, func: str, who: str, i: int, scale: float | None,
+                        test: Callable[[float, float], bool], v: float, hold: float) -> Callable[[], bool]:
+        """`_component`'s test of one component against a number, held for `hold` s, in
+        one closure: the same test, then `held` of `compile_cond`, line for line."""
+        cache, read = (self._pcache, self.be.position) if func == "position" else (self._fcache, self.be.force)
+        get = cache.get
+        since = [None]
+        enough = hold - 1e-9
+        k = 1.0 if scale is None else scale
+        unscaled = scale is None
+
+        def held_component() -> bool:
+            c = get(who)
+            if c is None:
+                c = cache[who] = read(who)
+            if test(c[i], v) if unscaled else test(c[i] * k, v):
+                t = self.t
+                if since[0] is None:
+                    since[0] = t
+                return t - since[0] >= enough
+            since[0] = None
+            return False
+
+        return held_component
 
     def _elapsed_against(self, test: Callable[[float, float], bool], v: float) -> Callable[[], bool]:
         """``elapsed <op> number`` in one closure: the time in the state, as `_measure` has it."""
@@ -347,6 +376,8 @@ class Interpreter:
         if k == "compare":
             a = self.compile(c.left)
             one = _one_component(c.left)
+            if c.right.kind == "const" and one is not None and c.hold > 0:  # ... held for a while: one closure
+                return self._held_component(*one, _OPERATOR[c.op], c.right.value, c.hold)
             if c.right.kind == "const" and one is not None:  # the commonest: one reading's component against a number
                 raw = self._component(*one, against=(_OPERATOR[c.op], c.right.value))
             elif c.right.kind == "const" and c.left.kind == "measure" and c.left.func == "elapsed":
@@ -380,6 +411,63 @@ class Interpreter:
 
         return held
 
+    def guard(self, c: P.PCond | str, ns: dict | None = None) -> Callable[[], bool]:
+        """`compile_cond(c)` as one function: its `and`, `or` and `not`, its tests of one
+        reading's component, of `elapsed` or of a result against a number and a single
+        `arrived` written out as one Python expression (`_expr_of`: the period's cached
+        reading read inline), the rest called as `compile_cond` makes it; the same tests
+        in the same order, with the same short cuts. `c` may be such an expression of the
+        names in `ns` already."""
+        if ns is None:
+            ns = {}
+        expr = c if isinstance(c, str) else self._expr_of(c, ns)
+        if expr.startswith("f") and expr.endswith("()") and expr[1:-2].isdigit():
+            return ns[expr[:-2]]
+        return eval(_code(f"lambda: {expr}", "eval"), ns)  # noqa: S307 - an expression of names in `ns`, made here
+
+    def _expr_of(self, c: P.PCond, ns: dict) -> str:
+        def name(value) -> str:
+            key = f"f{len(ns)}" if callable(value) and not isinstance(value, (_Axis, Interpreter)) else f"v{len(ns)}"
+            ns[key] = value
+            return key
+
+        k = c.kind
+        if k == "true":
+            return "True"
+        if k == "not":
+            return f"(not {self._expr_of(c.item, ns)})"
+        if k in ("all", "any"):
+            if not c.items:
+                return "True" if k == "all" else "False"
+            return "(" + (" and " if k == "all" else " or ").join(self._expr_of(x, ns) for x in c.items) + ")"
+        if k == "arrived" or c.hold <= 0:
+            if k == "arrived":
+                keys = [(f, a) for f in (c.fingers or [*self.fingers, HAND]) for a in AXES]
+                moving = [ax for ax in (self.axes[key] for key in keys) if not ax.arrived]
+                if len(moving) == 1:
+                    return f"{name(moving[0])}.arrived"
+            elif k == "compare" and c.right.kind == "const" and c.op in _OP_TEXT:
+                op, v = _OP_TEXT[c.op], c.right.value
+                one = _one_component(c.left)
+                if one is not None:
+                    func, who, i, scale = one
+                    cache, read = (self._pcache, self.be.position) if func == "position" else (self._fcache, self.be.force)
+
+                    def miss(who: str, cache: dict = cache, read: Callable = read):
+                        c = cache[who] = read(who)
+                        return c
+
+                    reading = f"({name(cache.get)}({name(who)}) or {name(miss)}({name(who)}))[{int(i)}]"
+                    if scale is not None:
+                        reading = f"{reading} * {name(scale)}"
+                    return f"({reading} {op} {name(v)})"
+                if c.left.kind == "measure" and c.left.func == "elapsed":
+                    return f"({name(self)}.t - {name(self)}.t_enter {op} {name(v)})"
+            elif k == "truth" and c.expr.kind == "result":
+                key = f"{c.expr.action}.{c.expr.name}"
+                return f"({name(self.results.get)}({name(key)}, 0.0) > 0.5)"
+        return f"{name(self.compile_cond(c))}()"
+
     # ------------------------------------------------------------------ states
     def enter(self, name: str) -> None:
         st = self.states[name]
@@ -392,9 +480,13 @@ class Interpreter:
             if s.at == "start":
                 self.values[s.name] = self.compile(s.value)()
         self._setup_axes(st)
-        self.watch = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "watch"]
-        self.exits = [(g, self.compile_cond(g.cond)) for g in st.guards if g.kind == "exit"]
-        self.done = self.compile_cond(st.done)
+        ns: dict = {}  # the state's guards as expressions of the names in it (`guard`)
+        self._watch_expr = [(g, self._expr_of(g.cond, ns)) for g in st.guards if g.kind == "watch"]
+        self._done_expr = self._expr_of(st.done, ns)
+        self._guard_ns = ns
+        self.watch = [(g, self.guard(expr, ns)) for g, expr in self._watch_expr]
+        self.exits = [(g, self.guard(g.cond)) for g in st.guards if g.kind == "exit"]
+        self.done = self.guard(self._done_expr, ns)
         self.acts = [self._start_activity(a) for a in st.activities]
         longest = max((ax.delay + abs((ax.goal or ax.start) - ax.start) / ax.speed for ax in self.axes.values()
                        if ax.goal is not None and ax.speed > 0), default=None)
@@ -425,6 +517,7 @@ class Interpreter:
         for (f, a), ax in self.axes.items():
             ax.riding = self.hand_moving and f != HAND
         self._send_all = True
+        self._due = -math.inf
         self._hand_off = [0.0, 0.0, 0.0]
         self._hand_vel = [0.0, 0.0, 0.0]
 
@@ -537,13 +630,15 @@ class Interpreter:
             self._send_dirty(t)
         if self._dirty:
             self._dirty.clear()
+        self._due = self._next
 
     def _send_dirty(self, t: float, sent: dict | None = None) -> None:
         """Command the axes an activity changed (those not in `sent`): an f axis its force,
         the others their setpoint."""
         axes, entry = self.axes, self._entry
         todo = None  # the p/i axes, sent after every f axis
-        for key in self._dirty:
+        dirty = self._dirty
+        for key in dirty:
             if sent is not None and key in sent:
                 continue
             ax = axes[key]
@@ -553,7 +648,7 @@ class Interpreter:
                 e = entry.get(key) or (key[0], AXIS_INDEX[key[1]], key[1], ax)
                 todo = [e] if todo is None else [*todo, e]
         if todo is not None:
-            self._send(todo, t)
+            self._send(todo, t, dirty if self._resend is not None else None)
 
     def _hand_offsets(self, t: float) -> None:
         for i, a in enumerate(AXES):
@@ -561,8 +656,10 @@ class Interpreter:
             x, v = self._setpoint(ax, t)
             self._hand_off[i], self._hand_vel[i] = x - ax.start, v
 
-    def _send(self, entries: list, t: float) -> None:
-        """Command the p/i axes of `entries` (hand axes first: fingers ride on them)."""
+    def _send(self, entries: list, t: float, held: dict | None = None) -> None:
+        """Command the p/i axes of `entries` (hand axes first: fingers ride on them); a
+        finger axis that `held` marks as only held back, with no dither and the velocity
+        and goal of its last command, through the backend's `resend`."""
         command = self.be.command
         setpoint = self._setpoint
         dithers = self._dither
@@ -590,6 +687,13 @@ class Interpreter:
                 x += hand_off[i]
                 v += hand_vel[i]
                 g = None  # the sum changes course when either arrives: sent again then
+            if held is not None and held.get((f, a)) and not (dithers and (f, a) in dithers):
+                s = ax.sent
+                if s is not None and s[1] == v and s[2] == g:  # the same command from another position
+                    ax.last = x
+                    ax.sent = (x, v, g, tick)
+                    self._resend(f, a, x)
+                    continue
             ax.last = x
             ax.sent = (x, v, g, tick)
             dither = dithers.get((f, a)) if dithers else None
@@ -645,7 +749,7 @@ class Interpreter:
         self._pcache.clear()
         self._fcache.clear()
         self._dither: dict = {}  # (finger, axis) -> (amplitude, frequency, t0): an insertion's up and down
-        self._dirty: set = set()  # axes to send again this period
+        self._dirty: dict = {}  # axes to send again this period -> only held back (a paused ramp)
         try:
             self.be.start()
             self.t = self.be.time()
@@ -664,21 +768,22 @@ class Interpreter:
                 for act in self.acts:
                     act.tick()
                 nxt = self._decide_now(t)
-                hops = 0
-                while nxt is not None:
-                    hops += 1
-                    if hops > 64:
-                        failure, message = "zero_time_loop", f"states follow each other without time passing, at {nxt}"
-                        raise _Stop()
-                    if nxt == self.prog.goal or nxt in self.failures:
+                if nxt is not None:
+                    hops = 0
+                    while nxt is not None:
+                        hops += 1
+                        if hops > 64:
+                            failure, message = "zero_time_loop", f"states follow each other without time passing, at {nxt}"
+                            raise _Stop()
+                        if nxt == self.prog.goal or nxt in self.failures:
+                            self._finish_activities()
+                            if nxt != self.prog.goal:
+                                failure = nxt
+                            raise _Stop()
                         self._finish_activities()
-                        if nxt != self.prog.goal:
-                            failure = nxt
-                        raise _Stop()
-                    self._finish_activities()
-                    self.enter(nxt)
-                    nxt = self._decide(fresh=True)
-                if self._send_all or t >= self._next or self._dirty:
+                        self.enter(nxt)
+                        nxt = self._decide(fresh=True)
+                if t >= self._due:  # every axis, an activity's or a moving one's event (see `_due`)
                     command_all()
                 if on_tick is not None:
                     on_tick(self)
@@ -726,30 +831,21 @@ class Interpreter:
         return None
 
     def _decider(self) -> Callable[[float], str | None]:
-        """`_decide` of the state just entered, for the loop: its guards, deadline and done
-        test bound once (`t` is the period's time), the same tests in the same order."""
-        watch, done, limit = self.watch, self.done, self.deadline + 1e-9
-        leave, finish, target = self._leave, self._finish_state, self.cur.timeout_target
-        if not watch:
-            def decide(t: float) -> str | None:
-                if t > limit:
-                    return leave(None, target, "timeout")
-                if done():
-                    return finish()
-                return None
-            return decide
-
-        def decide_watched(t: float) -> str | None:
-            for g, cond in watch:
-                if cond():
-                    return leave(g, g.target, "watch")
-            if t > limit:
-                return leave(None, target, "timeout")
-            if done():
-                return finish()
-            return None
-
-        return decide_watched
+        """`_decide` of the state just entered, for the loop: one function made from the
+        state's guard expressions (`_expr_of`), its deadline and done test, `t` the
+        period's time; the same tests in the same order, sharing the names (a hold's
+        start) with `watch` and `done`."""
+        ns = dict(self._guard_ns)
+        ns.update(_leave=self._leave, _finish=self._finish_state, _limit=self.deadline + 1e-9,
+                  _target=self.cur.timeout_target)
+        lines = ["def decide(t):"]
+        for k, (g, expr) in enumerate(self._watch_expr):
+            ns[f"_g{k}"] = g
+            lines += [f"    if {expr}:", f"        return _leave(_g{k}, _g{k}.target, 'watch')"]
+        lines += ["    if t > _limit:", "        return _leave(None, _target, 'timeout')",
+                  f"    if {self._done_expr}:", "        return _finish()", "    return None"]
+        exec(_code("\n".join(lines), "exec"), ns)  # noqa: S102 - source made here from the state's guards
+        return ns["decide"]
 
     def _finish_state(self) -> str:
         """The state is done: end its activities, sense `at end`, take the first exit that holds."""
@@ -791,13 +887,15 @@ class _Driver:
     def hold_back(self, finger: str, axis: str) -> None:
         it = self._it
         it.axes[(finger, axis)].t0 += it.dt
-        it._dirty.add((finger, axis))
+        it._dirty.setdefault((finger, axis), True)
+        it._due = -math.inf
 
     def set_force(self, finger: str, axis: str, force: float) -> None:
         ax = self._axes[(finger, axis)]
         if force != ax.force:
             ax.force = force
-            self._it._dirty.add((finger, axis))
+            self._it._dirty[(finger, axis)] = False
+            self._it._due = -math.inf
 
     def dither(self, finger: str, axis: str, amplitude: float, frequency: float, t0: float) -> None:
         self._it._dither[(finger, axis)] = (amplitude, frequency, t0)
@@ -822,6 +920,22 @@ class _RunError(Exception):
         self.kind = kind
 
 
+_CODE: dict[tuple[str, str], object] = {}
+
+
+def _code(source: str, mode: str):
+    """`compile(source)`, once per process for each source: a state's guards make the
+    same source at every visit and in every trial (names, not values), and compiling
+    costs 30-60 us where running the compiled code costs a tenth of a microsecond."""
+    key = (source, mode)
+    code = _CODE.get(key)
+    if code is None:
+        if len(_CODE) > 4096:  # pragma: no cover - thousands of distinct guards
+            _CODE.clear()
+        code = _CODE[key] = compile(source, "<primdsl guard>", mode)
+    return code
+
+
 def _div(a: float, b: float) -> float:
     return a / b if b else math.copysign(math.inf, a) if a else math.nan
 
@@ -837,6 +951,8 @@ _AGAINST: dict[str, Callable[[Callable[[], float], float], Callable[[], bool]]] 
     "==": lambda a, v: lambda: a() == v, "!=": lambda a, v: lambda: a() != v,
 }
 
+
+_OP_TEXT = {">": ">", ">=": ">=", "<": "<", "<=": "<=", "==": "==", "!=": "!="}
 
 _OPERATOR: dict[str, Callable[[float, float], bool]] = {
     ">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le, "==": operator.eq, "!=": operator.ne,

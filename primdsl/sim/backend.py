@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 import mujoco
 import numpy as np
 
-from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp
+from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp, resend_command
 from primdsl.sim.rig import AXIS_INDEX, RigGains, RigLayout, add_rig
 from primdsl.sim.scene import Scene, SimHand, Verdict
 
@@ -126,12 +126,21 @@ class MujocoBackend:
         # flattened in its own order (no list per row); a step's row starts at row * _noise_row
         self._noise_block: list = []
         self._noise_base = 0  # step number of the block's first row
+        self._noise_size = 0  # len(_noise_block)
         self._noise_row = 3 * len(self.hand.fingers)
         self._viewer = self._open_viewer() if view else None
         self._realtime = realtime
         self._wall0 = 0.0
-        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data)
+        self._hooks = self._step_hooks()
         self._watched = self.trace is not None or self._viewer is not None
+
+    def _step_hooks(self) -> tuple:
+        """What `step` looks up once a run: the scene's hooks, mj_step, model, data, how
+        it steps (1: one mj_step, n: one mj_step of n physics steps, 0: `_substeps`), the
+        clock's start and how often the speed is checked."""
+        how = (1 if self._nsub == 1 else self._nsub) if self._one_step else 0
+        return (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data, how,
+                self._t0, self._check_every)
 
     # ----------------------------------------------------------------- setup
     def _setup_channels(self) -> None:
@@ -177,6 +186,9 @@ class MujocoBackend:
         #             dither amplitude, dither phase step a period, dither phase,
         #             the period it arrives in (1 until found), whether that is found]
         self._ramps: dict[int, list] = {}
+        self._cmds: list = [None] * nc  # channel -> the last command it was given
+        self._plain_apply = type(self)._apply is MujocoBackend._apply  # resend may restart a row in place
+        self._other_cmds: dict = {}  # (finger, axis) -> the last command of an axis without a channel of its own
         self._finger_index = {f.name: k for k, f in enumerate(self.hand.fingers)}
         self._sensing = {f.name: f.force_sensing for f in self.hand.fingers}
         self._sensor_adr = {}
@@ -245,7 +257,7 @@ class MujocoBackend:
         self._now = 0.0
         self._wall0 = _time.perf_counter()
         # looked up once a run: the scene's hooks and mj_step as they are now
-        self._hooks = (self.scene.before_step, self.scene.after_step, mujoco.mj_step, self.model, self.data)
+        self._hooks = self._step_hooks()
         self._watched = self.trace is not None or self._viewer is not None
 
     def command(self, finger: str, axis: str, cmd: AxisCommand) -> None:
@@ -253,6 +265,7 @@ class MujocoBackend:
         if route is not None:  # the common case: an axis of a moving finger
             self._apply(route[0], cmd, route[1])
             return
+        self._other_cmds[(finger, axis)] = cmd
         if finger in self._finger_ch:
             self.ignored[f"{finger}.{axis}"] = self.ignored.get(f"{finger}.{axis}", 0) + 1
             return
@@ -277,9 +290,35 @@ class MujocoBackend:
         self._fixed_owner[axis] = finger
         self._apply(i, cmd, self._base[i] + fixed.home[AXIS_INDEX[axis]])
 
+    def resend(self, finger: str, axis: str, position: float) -> None:
+        """`primdsl.backend.resend_command`: the axis' last command from `position`. On a
+        channel whose ramp is still moving (no dither) and whose gains are what `_apply`
+        would set now, the same as `_apply` of that command: the ramp's row starts again
+        from `position` (its rate, goal and feed-forward, the motor's control and the
+        gains are the command's already). A subclass with its own `_apply` (the
+        articulated hands, whose p gains follow the fingers' effective mass) gets the
+        full command."""
+        route = self._route.get((finger, axis))
+        if route is None:
+            resend_command(self, self._other_cmds[(finger, axis)], finger, axis, position)
+            return
+        i, base = route
+        r = self._ramps.get(i)
+        cmd = self._cmds[i]
+        if (r is None or not r[1] or r[5] or not self._plain_apply  # arrived, a dither, a subclass's _apply
+                or (self._K[i] != self._kp0[i] or self._D[i] != self._kv0[i] or r[4] != self._kv0[i] * cmd.velocity
+                    if cmd.mode == "p" else
+                    self._K[i] != cmd.stiffness or self._D[i] != max(cmd.damping, self._fd[i]))):  # gains since
+            self._apply(i, cmd.at(position), base)  # the command again, in full
+            return
+        x = position - base
+        self._pos_mv[i] = x
+        r[0], r[3], r[8], r[9] = x, 0, 1, False
+
     def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
         mode = cmd.mode
         ramps = self._ramps
+        self._cmds[i] = cmd
         if mode == "p":
             code, K, damp = _P, self._kp0[i], self._kv0[i]
             x = cmd.position - base
@@ -320,46 +359,45 @@ class MujocoBackend:
             self._bias[a, 2] = -damp
             self._mode[i], self._K[i], self._D[i] = code, K, damp
 
-    def _advance_ramps(self) -> None:
-        """`AxisCommand.setpoint` for every channel on a ramp or a dither, from the
-        precomputed rows of `_ramps` (it runs every period): before the period `_arrival`
-        finds (in the first period the ramp moves), the ramp's ``start + rate * times`` as
-        `ramp` computes it, from then on its goal."""
-        ramps, pos = self._ramps, self._pos_mv
-        ended = None
-        for i, r in ramps.items():
-            n = r[3]
-            r[3] = n + 1
-            if not n:
-                continue  # the period it was sent in runs at the commanded target
-            dx = r[1]
-            if not dx:
-                x = r[0]
-            elif n < r[8] or not r[9] and n < _arrival_of(r):
-                x = r[0] + dx * n
-            else:  # arrived: hold there
-                x = r[0] = r[2]
-                r[1] = 0.0
-                self._mot_mv[i] -= r[4]
-                if not r[5]:
-                    ended = [i] if ended is None else [*ended, i]
-            if r[5]:
-                x += r[5] * math.sin(r[7] + r[6] * n)
-            pos[i] = x
-        if ended:
-            for i in ended:
-                del ramps[i]
-
     def step(self) -> None:
-        if self._ramps:
-            self._advance_ramps()
-        before, after, mj_step, m, d = self._hooks
-        if self._one_step:
+        ramps = self._ramps
+        # `AxisCommand.setpoint` for every channel on a ramp or a dither, from the
+        # precomputed rows of `_ramps`: before the period `_arrival` finds (in the first
+        # period the ramp moves), the ramp's ``start + rate * times`` as `ramp` computes
+        # it, from then on its goal
+        if ramps:
+            pos = self._pos_mv
+            ended = None
+            for i, r in ramps.items():
+                n = r[3]
+                r[3] = n + 1
+                if not n:
+                    continue  # the period it was sent in runs at the commanded target
+                dx = r[1]
+                if not dx:
+                    x = r[0]
+                elif n < r[8] or not r[9] and n < _arrival_of(r):
+                    x = r[0] + dx * n
+                else:  # arrived: hold there
+                    x = r[0] = r[2]
+                    r[1] = 0.0
+                    self._mot_mv[i] -= r[4]
+                    if not r[5]:
+                        ended = [i] if ended is None else [*ended, i]
+                if r[5]:
+                    x += r[5] * math.sin(r[7] + r[6] * n)
+                pos[i] = x
+            if ended:
+                for i in ended:
+                    del ramps[i]
+        before, after, mj_step, m, d, nsub, t0, every = self._hooks
+        if nsub == 1:
             before(m, d)
-            if self._nsub == 1:
-                mj_step(m, d)
-            else:
-                mj_step(m, d, self._nsub)
+            mj_step(m, d)
+            after(m, d)
+        elif nsub:
+            before(m, d)
+            mj_step(m, d, nsub)
             after(m, d)
         else:
             self._substeps(m, d)
@@ -369,8 +407,8 @@ class MujocoBackend:
             raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
                                "(bad accelerations)", kind="simulation_unstable")
         self._last_time = t
-        self._now = t - self._t0
-        if not n % self._check_every:
+        self._now = t - t0
+        if not n % every:
             self._check_speed(t)
         if self._watched:
             if self.trace is not None:
@@ -433,11 +471,11 @@ class MujocoBackend:
                 return (0.0, 0.0, 0.0)
             raise ValueError(f"unknown finger {finger!r}")
         view, k = read
-        j = (self._steps - self._noise_base) * self._noise_row + k
+        j = (self._steps - self._noise_base) * self._noise_row + k  # >= 0: the block starts at a step gone by
         block = self._noise_block
-        if not 0 <= j < len(block):  # one draw per finger per step, in blocks
+        if j >= self._noise_size:  # one draw per finger per step, in blocks
             block = self._noise_block = self._rng.normal(0.0, self.noise, (1024, len(self.hand.fingers), 3)).ravel().tolist()
-            self._noise_base, j = self._steps, k
+            self._noise_base, self._noise_size, j = self._steps, len(block), k
         fx, fy, fz = view.tolist()
         return (fx + block[j], fy + block[j + 1], fz + block[j + 2])
 
