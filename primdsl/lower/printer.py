@@ -113,6 +113,9 @@ def cell(ax: P.AxisProgram) -> str:
         if ax.target is not None:
             parts.append(("by " if ax.relative else "to ") + expr(ax.target, U.LENGTH, signed=ax.relative))
         return "i(" + ", ".join(parts) + ")" + mark
+    if ax.note is not None:
+        shown = "" if ax.shown is None else expr(ax.shown, U.LENGTH, signed=ax.relative) + "; "
+        return f"p({'' if ax.relative else 'to '}{shown}{ax.note}){mark}"
     if ax.target is not None:
         return f"p({expr(ax.target, U.LENGTH, signed=ax.relative)}){mark}" if ax.relative else f"p(to {expr(ax.target, U.LENGTH)}){mark}"
     if ax.velocity is not None:

@@ -148,6 +148,10 @@ class AxisProgram:
     source: str = "hold"  # what claimed it: 'Press1(f1)', 'move f2 to ...', 'spec', 'hold'
     override: bool = False  # set by an explicit spec row
     span: Span | None = None
+    #: how a p/f table shows a target too long to read: `shown` in its place (None: no
+    #: expression) and `note` after it, e.g. the log-roll's "+radius*1.571; arc if round"
+    shown: PExpr | None = None
+    note: str | None = None
 
 
 @_node

@@ -10,6 +10,9 @@ from .. import units as U
 from .base import AXIS_INDEX, DIRECTION, LowerContext, Lowering, ParamSpec, axis_of, direction_axis, quantity, register_lowering
 
 
+#: what a p/f table says of the arc's part of a target (the expression is long)
+ARC = "arc if round"
+
 #: the two axes of the plane of rotation, in the order a rotation about +axis turns them
 _PLANE = {"x": ("y", "z"), "y": ("z", "x"), "z": ("x", "y")}
 
@@ -65,11 +68,11 @@ def lower(ctx: LowerContext) -> None:
         along = op("+", line, op("*", round_, op("-", move[tax], line)))
         inward = op("*", round_, move[nax])
         ctx.claim(f, tax, P.AxisProgram(mode="p", target=along, relative=True, speed=speed,
-                                         delay=delay, source=text, span=ctx.span))
+                                         delay=delay, source=text, span=ctx.span, shown=line, note=ARC))
         # the normal speed: the tangent's times |inward / along|, so both arrive together
         nspeed = op("*", speed, op("abs", op("/", inward, along)))
         ctx.claim(f, nax, P.AxisProgram(mode="p", target=inward, relative=True, speed=nspeed,
-                                         delay=delay, source=text, span=ctx.span), refines=True)
+                                         delay=delay, source=text, span=ctx.span, note=ARC), refines=True)
         ctx.hold_rest(f, {tax, nax})
         ctx.touched(f, i)
     ctx.done.append(P.Arrived(fingers=tuple(f for _, f in ctx.fingers)))

@@ -99,3 +99,11 @@ def test_the_arc_takes_the_fixed_surface_and_yields_to_the_force():
         "    set Grasp {\n        acquire = false\n    }\n", "")
     st = lowered(text).state("A").fingers
     assert st["F0"]["y"].mode == "f"
+
+
+def test_the_pf_table_shows_the_pads_stroke_and_names_the_arc():
+    from primdsl.lower.printer import table
+    rows = "\n".join(table(lowered().state("A")))
+    f0 = next(line for line in rows.splitlines() if line.strip().startswith("F0"))
+    assert "p(+25.13 mm; arc if round)" in f0 and "p(arc if round)" in f0
+    assert "sin" not in rows and "position" not in rows
