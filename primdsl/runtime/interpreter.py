@@ -446,8 +446,8 @@ class Interpreter:
                 moving = [ax for ax in (self.axes[key] for key in keys) if not ax.arrived]
                 if len(moving) == 1:
                     return f"{name(moving[0])}.arrived"
-            elif k == "compare" and c.right.kind == "const" and c.op in _OP_TEXT:
-                op, v = _OP_TEXT[c.op], c.right.value
+            elif k == "compare" and c.right.kind == "const" and c.op in _OPERATOR:
+                op, v = c.op, c.right.value  # the operator's text is Python's
                 one = _one_component(c.left)
                 if one is not None:
                     func, who, i, scale = one
@@ -951,8 +951,6 @@ _AGAINST: dict[str, Callable[[Callable[[], float], float], Callable[[], bool]]] 
     "==": lambda a, v: lambda: a() == v, "!=": lambda a, v: lambda: a() != v,
 }
 
-
-_OP_TEXT = {">": ">", ">=": ">=", "<": "<", "<=": "<=", "==": "==", "!=": "!="}
 
 _OPERATOR: dict[str, Callable[[float, float], bool]] = {
     ">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le, "==": operator.eq, "!=": operator.ne,
