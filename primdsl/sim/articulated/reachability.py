@@ -33,7 +33,7 @@ def _reach_backend(doc: Any, hand: str | Path, tip_sensors: bool):
 def check(doc: Any, hand: str | Path, *, tip_sensors: bool = True) -> list[Diagnostic]:
     """H004 diagnostics of `doc`'s program on the MJCF hand `hand` (see the module doc);
     none when the program cannot run on it (infeasible: reported by the lowering)."""
-    from primdsl.backend import HAND, FingerInfo
+    from primdsl.backend import HAND
     from primdsl.runtime import ScriptedBackend, default_story, run_program
 
     be, p = _reach_backend(doc, hand, tip_sensors)
@@ -47,7 +47,8 @@ def check(doc: Any, hand: str | Path, *, tip_sensors: bool = True) -> list[Diagn
     axes = [a for a in be.hand.arm_axes]
     start = {f.name: tuple(float(be.palm_home[k] + f.home[k]) for k in range(3)) for f in be.hand.fingers}
     start[HAND] = tuple(float(v) for v in be.palm_home)
-    infos = [FingerInfo(f, tuple(a for a in "xyz" if be.layout.plane is None or a in be.layout.plane)) for f in fingers]
+    # the fingers as the run sees them (axes, tip radius, tip shape: a roll's arc follows it)
+    infos = [f for f in be.fingers() if f.name != HAND]
     found: dict[tuple[str, str], tuple[float, list[str]]] = {}
 
     class _Probe(ScriptedBackend):

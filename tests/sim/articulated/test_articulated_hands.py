@@ -325,3 +325,25 @@ def test_parked_fingers_do_not_press_into_other_fingers(name):
               if m.jnt_limited[m.joint(j).id] and abs(q - nominal_angle(*m.jnt_range[m.joint(j).id], PARK_FRACTION)) < 1e-9
               and nominal_angle(*m.jnt_range[m.joint(j).id], PARK_FRACTION) != 0.0]
     assert curled, "no parked joint is curled any more"
+
+
+def test_the_reach_check_steps_the_fingers_the_run_has(monkeypatch):
+    """The compile-time reach check and the run agree on each tip's radius and shape: the
+    cap's roll moves a round tip on its arc in both (a pad's straight line would move it
+    elsewhere)."""
+    import primdsl.runtime as runtime
+    from primdsl import api
+    from primdsl.sim.articulated import reachability
+
+    seen = {}
+    real = runtime.run_program
+
+    def spy(program, backend, **kw):
+        seen.update({f.name: f for f in backend.fingers()})
+        return real(program, backend, **kw)
+
+    monkeypatch.setattr(runtime, "run_program", spy)
+    reachability.check(api.load(TASKS / "childproof_cap.prim"), HANDS["allegro"])
+    assert {"F0", "F1"} <= set(seen)
+    for f in ("F0", "F1"):
+        assert seen[f].tip_flat == () and seen[f].tip_radius == pytest.approx(0.012, abs=0.002)
