@@ -36,7 +36,9 @@ class ArticulatedGains:
     contact_force: float = 0.05  # N, sensed force above which a tip is in contact
     null_kp: float = 100.0  # 1/s^2, null-space posture stiffness (mass-weighted)
     null_kd: float = 20.0  # 1/s, null-space damping (mass-weighted)
-    min_mass: float = 0.01  # kg, floor of an axis's effective mass
+    #: kg, floor of an axis's effective mass: at kp the rig's tip stiffness (2000 N/m); the
+    #: Allegro's light axes (about 0.01 kg) were 400 N/m, too soft for a fixed surface
+    min_mass: float = 0.05
     max_mass: float = 0.5  # kg, ceiling (near a singular posture)
     dynamics_every: int = 10  # control periods between two Lambda / null-space updates
     contact_every: int = 10  # control periods between two unseen-contact scans
