@@ -348,6 +348,50 @@ def _set_posture(child: mujoco.MjModel, data: mujoco.MjData, angles: dict[int, f
     mujoco.mj_kinematics(child, data)
 
 
+#: m, how far inside its longest reach (from its first joint) every home is: room for the
+#: task's strokes beyond the home (the mount moves the hand toward the homes until it is)
+REACH_MARGIN = 0.015
+#: m, the farthest the mount moves the hand for the margin
+REACH_SHIFT_MAX = 0.03
+
+
+def _reach_shift(child: mujoco.MjModel, data: mujoco.MjData, fingers: list["_ModelFinger"], r: np.ndarray,
+                 shift: np.ndarray, homes: np.ndarray, posture: dict[int, float]) -> np.ndarray:
+    """The move of the hand (palm frame) along the line from the fingers' first joints to
+    the homes (their centroids) that puts every home `REACH_MARGIN` inside its finger's
+    longest reach: the largest distance from the first joint's anchor to the control point
+    over 1000 postures drawn in the joint ranges (a fixed draw). Zero where every home
+    already is; the least move that makes it so, at most `REACH_SHIFT_MAX`."""
+    rng = np.random.default_rng(0)
+    anchors, reach = [], []
+    for fm in fingers:
+        _set_posture(child, data, posture)
+        anchor = data.xanchor[fm.joints[0]].copy()
+        lo = np.array([child.jnt_range[j, 0] for j in fm.joints])
+        hi = np.array([child.jnt_range[j, 1] for j in fm.joints])
+        longest = 0.0
+        for q in lo + (hi - lo) * rng.random((1000, len(fm.joints))):
+            for j, a in zip(fm.joints, q):
+                data.qpos[child.jnt_qposadr[j]] = a
+            mujoco.mj_kinematics(child, data)
+            tip = tip_point(child, data, fm.tip_geom, fm.joints[-1])[0]
+            longest = max(longest, float(np.linalg.norm(tip - anchor)))
+        anchors.append(r @ anchor + shift)
+        reach.append(longest)
+    _set_posture(child, data, posture)
+    anchors_p = np.array(anchors)
+    u = homes.mean(axis=0) - anchors_p.mean(axis=0)
+    u /= max(float(np.linalg.norm(u)), 1e-9)
+
+    def margin(s: float) -> float:
+        return min(L - float(np.linalg.norm(h - (a + s * u))) for a, h, L in zip(anchors_p, homes, reach))
+
+    for s in np.arange(0.0, REACH_SHIFT_MAX + 1e-9, 0.0005):
+        if margin(float(s)) >= REACH_MARGIN:
+            return float(s) * u
+    return REACH_SHIFT_MAX * u
+
+
 def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path,
                       finger_joints: dict[str, tuple[str, ...]], origin: np.ndarray,
                       palm_home: tuple[float, float, float], gains: RigGains = RigGains(), *,
@@ -393,8 +437,13 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
         hp[:, normal] = hc[normal] + nat[:, normal] - nat[:, normal].mean()
     else:
         r = choose_mount(tp, root_pos, hp) if len(used) > 1 else np.eye(3)
-    # where the root goes (relative to the carriage): tip centroid onto the home centroid
+    # where the root goes (relative to the carriage): tip centroid onto the home centroid,
+    # then (not for a planar task: its palm follows the fingers in the plane) toward the
+    # homes until each has its reach margin
     shift = hp.mean(axis=0) - (tp @ r.T).mean(axis=0)
+    if normal is None:
+        shift = shift + _reach_shift(child, cdata, [mf[f.hand_finger] for f in used], r, shift, hp,
+                                     {**nominal, **park_ids})
 
     # the arm (the rig's), then the hand on it
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

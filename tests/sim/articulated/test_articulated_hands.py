@@ -240,9 +240,9 @@ def test_a_model_with_its_own_fingertip_force_sensors_uses_them():
     be.start()
     z0 = be.position("f1")[2]
     be.command("f1", "z", AxisCommand("p", position=z0, velocity=-0.02, goal=0.0))
-    for _ in range(2500):
+    for k in range(2500):
         be.step()
-        if be.force("f1")[2] < -0.2:
+        if k > 20 and be.force("f1")[2] < -0.2:  # past the sensor's start-up transient (0.3 N)
             break
     be.command("f1", "z", AxisCommand("f", force=-1.0))
     sensed = []
@@ -347,3 +347,26 @@ def test_the_reach_check_steps_the_fingers_the_run_has(monkeypatch):
     assert {"F0", "F1"} <= set(seen)
     for f in ("F0", "F1"):
         assert seen[f].tip_flat == () and seen[f].tip_radius == pytest.approx(0.012, abs=0.002)
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_the_mount_leaves_every_home_its_reach_margin(name, monkeypatch):
+    """The cap's homes are at least REACH_MARGIN inside each finger's longest reach from its
+    first joint: the Shadow is moved toward them (its first finger was straight at the end
+    of a stroke), the Allegro has the margin where the tips' centroid puts it."""
+    from primdsl.sim.articulated import mount
+
+    moved = []
+    shift = mount._reach_shift
+    monkeypatch.setattr(mount, "_reach_shift", lambda *a: moved.append(shift(*a)) or moved[-1])
+    p = _plan("childproof_cap.prim", HANDS[name], tip_sensors=True)
+    k = p.scene.kit()
+    be = ArticulatedBackend(k.make_scene(0), k.make_hand(p.spec), p.hand_path, joints(p.hand_path), 0,
+                            tip_sensors=True)
+    m, d = be.model, be.data
+    for f in be.layout.fingers:
+        anchor = d.xanchor[m.joint(f.joints[0]).id]
+        longest = np.linalg.norm(be.reach[f.task] + be.origin + be.palm_home - anchor, axis=1).max()
+        home = d.site_xpos[m.site(f"home_{f.task}").id]
+        assert longest - np.linalg.norm(home - anchor) > mount.REACH_MARGIN - 0.001
+    assert (np.linalg.norm(moved[0]) > 0.005) == (name == "shadow")
