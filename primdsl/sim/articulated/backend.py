@@ -33,6 +33,8 @@ class ArticulatedGains:
     force_p: float = 0.3  # f axes: proportional feedback on the sensed force
     force_i: float = 100.0  # 1/s, f axes: integral feedback (in contact)
     integral_limit: float = 3.0  # N
+    windup_speed: float = 0.02  # m/s: an f axis moving this fast the error's way does not integrate,
+    windup_decay: float = 0.02  # s: and its integral decays with this time constant
     contact_force: float = 0.05  # N, sensed force above which a tip is in contact
     null_kp: float = 100.0  # 1/s^2, null-space posture stiffness (mass-weighted)
     null_kd: float = 20.0  # 1/s, null-space damping (mass-weighted)
@@ -388,7 +390,12 @@ class ArticulatedBackend(MujocoBackend):
             s = fs[self._ch_axis[i]]
             fc = self._fcmd[i]
             e = fc - s
-            if abs(s) > c.contact_force:
+            # the integral only in contact; while the tip runs the way the error pushes it (the
+            # object gives way: a thread let go) it is no force bias and decays
+            vel = float(self._J[i - self._f0] @ self.data.qvel)
+            if e * vel > 0 and abs(vel) > c.windup_speed:
+                self._fint[i] *= 1.0 - dt / c.windup_decay
+            elif abs(s) > c.contact_force:
                 v = self._fint[i] + c.force_i * e * dt
                 self._fint[i] = lim if v > lim else (-lim if v < -lim else v)
             mot[i] = fc + c.force_p * e + self._fint[i]
