@@ -4,6 +4,7 @@ Per shipped hand: a press that holds its force, a grasp that holds while the pal
 and one short trial of each task; `primdsl hand list`; the run's `simulated_hand`."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -370,3 +371,34 @@ def test_the_mount_leaves_every_home_its_reach_margin(name, monkeypatch):
         home = d.site_xpos[m.site(f"home_{f.task}").id]
         assert longest - np.linalg.norm(home - anchor) > mount.REACH_MARGIN - 0.001
     assert (np.linalg.norm(moved[0]) > 0.005) == (name == "shadow")
+
+
+def test_a_force_axis_whose_object_gives_way_lets_its_integral_go():
+    """A press builds its integral on the table; the table gives way (its collisions off) and
+    the tip runs the way the force error pushes it: the integral decays instead of driving
+    the tip on (a freed cap was launched with it)."""
+    from primdsl.sim.articulated.backend import ArticulatedGains
+
+    left = {}
+    for speed in (0.02, math.inf):
+        scene = ProbeScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=0.02)
+        fingers = (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+                   SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06)))
+        be = ArticulatedBackend(scene, SimHand("h", fingers), HANDS["allegro"], joints(HANDS["allegro"]), 0,
+                                tip_sensors=True, control=ArticulatedGains(windup_speed=speed))
+        be.start()
+        z0 = be.position("f1")[2]
+        be.command("f1", "z", AxisCommand("p", position=z0, velocity=-0.02, goal=0.025))
+        for _ in range(1500):
+            be.step()
+            if be.force("f1")[2] < -0.2:
+                break
+        be.command("f1", "z", AxisCommand("f", force=-2.5))
+        i = be._finger_ch["f1"]["z"]
+        be.model.geom_contype[be.model.geom("table").id] = 0
+        be.model.geom_conaffinity[be.model.geom("table").id] = 0
+        be._fint[i] = -1.0  # as a press against a stiff rim leaves it
+        for _ in range(100):
+            be.step()
+        left[speed] = be._fint[i]
+    assert abs(left[0.02]) < 0.1 and left[math.inf] < -0.9
