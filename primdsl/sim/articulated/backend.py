@@ -390,10 +390,10 @@ class ArticulatedBackend(MujocoBackend):
             s = fs[self._ch_axis[i]]
             fc = self._fcmd[i]
             e = fc - s
-            # the integral only in contact; while the tip runs the way the error pushes it (the
-            # object gives way: a thread let go) it is no force bias and decays
-            vel = float(self._J[i - self._f0] @ self.data.qvel)
-            if e * vel > 0 and abs(vel) > c.windup_speed:
+            # the integral only in contact; while the force falls short and the tip runs the
+            # way it pushes (the object gives way: a thread let go) it is no force bias and decays
+            if e * fc > 0 and e * (vel := float(self._J[i - self._f0] @ self.data.qvel)) > 0 \
+                    and abs(vel) > c.windup_speed:
                 self._fint[i] *= 1.0 - dt / c.windup_decay
             elif abs(s) > c.contact_force:
                 v = self._fint[i] + c.force_i * e * dt
