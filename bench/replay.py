@@ -4,10 +4,12 @@
 interleaved (run, replay, run, replay, ...), each on a fresh backend of the same seed:
 
 * recorded: `run_program` on a backend that records before every physics step the ctrl
-  vector and, whenever the controller switched a mode, the actuator gains;
+  vector; whenever the controller switched a mode or set a ramp's goal, the actuator
+  gains and activation ranges; and whenever it placed a target (the rig's position
+  actuators hold it in their activation), the activations;
 * timed inside: `run_program` on a backend that times its mj_step calls (``in_run``);
 * run: `run_program` again (the episode must repeat exactly: same ticks, same outcome);
-* replay: the recorded ctrl and gain switches fed to mj_step with the scene's own
+* replay: the recorded ctrl, switches and placed targets fed to mj_step with the scene's own
   per-step hooks (the cap's lock and thread mechanism, the towel scene's tracking for
   its verdict) and nothing else: what the physics costs without the controller. A scene
   whose hooks run once a control period (``per_step_hooks = False``: the data scenes)
@@ -56,23 +58,32 @@ def record(p: Plan, seed: int):
     rec = backend(p, seed)
     ctrls: list = []
     gains: dict = {}
+    acts: dict = {}
     rm, rscene = rec.model, rec.scene
-    last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy()]
-    orig_before = rscene.before_step
+    last = [rm.actuator_gainprm.copy(), rm.actuator_biasprm.copy(), rm.actuator_actrange.copy(), rec.data.act.copy()]
+    orig_before, orig_after = rscene.before_step, rscene.after_step
 
     def recording_before(m, d) -> None:
-        if not (np.array_equal(m.actuator_gainprm, last[0]) and np.array_equal(m.actuator_biasprm, last[1])):
-            last[0], last[1] = m.actuator_gainprm.copy(), m.actuator_biasprm.copy()
-            gains[len(ctrls)] = (last[0], last[1])
+        if not (np.array_equal(m.actuator_gainprm, last[0]) and np.array_equal(m.actuator_biasprm, last[1])
+                and np.array_equal(m.actuator_actrange, last[2])):
+            last[0], last[1], last[2] = m.actuator_gainprm.copy(), m.actuator_biasprm.copy(), m.actuator_actrange.copy()
+            gains[len(ctrls)] = (last[0], last[1], last[2])
+        if not np.array_equal(d.act, last[3]):  # a target the controller placed
+            acts[len(ctrls)] = d.act.copy()
         ctrls.append(d.ctrl.copy())
         orig_before(m, d)
 
+    def recording_after(m, d) -> None:
+        orig_after(m, d)
+        last[3] = d.act.copy()  # what MuJoCo made of it: a change before the next step is the controller's
+
     rscene.before_step = recording_before  # type: ignore[method-assign]
+    rscene.after_step = recording_after  # type: ignore[method-assign]
     r = run_program(p.program, rec, wall_limit=120.0)
-    return r, rec, ctrls, gains
+    return r, rec, ctrls, (gains, acts)
 
 
-def replay(p: Plan, seed: int, ctrls: list, gains: dict, cpu: list | None = None):
+def replay(p: Plan, seed: int, ctrls: list, switches: tuple, cpu: list | None = None):
     """mj_step over the recorded ctrl with the scene's hooks: (wall seconds, final qpos);
     the thread's CPU seconds appended to `cpu` if given."""
     import mujoco
@@ -84,11 +95,16 @@ def replay(p: Plan, seed: int, ctrls: list, gains: dict, cpu: list | None = None
     n = 1 if bare._per_step or bare._nsub == 1 else bare._nsub  # physics steps between two hook calls
     c0 = time.thread_time()
     t0 = time.perf_counter()
+    gains, acts = switches
     for i, c in enumerate(ctrls):
         g = gains.get(i)
         if g is not None:
             m.actuator_gainprm[:] = g[0]
             m.actuator_biasprm[:] = g[1]
+            m.actuator_actrange[:] = g[2]
+        a = acts.get(i)
+        if a is not None:
+            d.act[:] = a
         d.ctrl[:] = c
         before(m, d)
         if n == 1:
@@ -108,7 +124,7 @@ def overhead(p: Plan, seed: int, reps: int = 3) -> dict[str, Any]:
 
     from primdsl.runtime.interpreter import run_program
 
-    rec_r, rec, ctrls, gains = record(p, seed)
+    rec_r, rec, ctrls, switches = record(p, seed)
     inside = backend(p, seed, time_physics=True)
     timed = run_program(p.program, inside, wall_limit=120.0)
     runs, replays, runs_cpu, replays_cpu = [], [], [], []
@@ -120,7 +136,7 @@ def overhead(p: Plan, seed: int, reps: int = 3) -> dict[str, Any]:
         runs_cpu.append(time.thread_time() - c0)
         assert r.ticks == rec_r.ticks and r.failure == rec_r.failure, "the episode is not deterministic"
         runs.append(r.wall)
-        wall, qpos = replay(p, seed, ctrls, gains, replays_cpu)
+        wall, qpos = replay(p, seed, ctrls, switches, replays_cpu)
         replays.append(wall)
         drift = max(drift, float(np.max(np.abs(qpos - rec.data.qpos))))
     run, rep = min(runs), min(replays)

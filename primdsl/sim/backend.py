@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from primdsl.backend import AXES, HAND, AxisCommand, BackendFault, FingerInfo, Vec3, ramp, resend_command
-from primdsl.sim.rig import AXIS_INDEX, RigGains, RigLayout, add_rig
+from primdsl.sim.rig import ACT_RANGE, AXIS_INDEX, RigGains, RigLayout, add_rig
 from primdsl.sim.scene import Scene, SimHand, Verdict
 
 _P, _F, _I = 0, 1, 2
@@ -108,6 +108,7 @@ class MujocoBackend:
             raise ValueError(f"control period {self.control_period} s must be an integer multiple "
                              f"of the scene's timestep {scene.timestep} s")
         self._nsub = int(round(nsub))
+        self._h = float(self.model.opt.timestep)  # what MuJoCo adds to its clock a physics step
         # a scene whose hooks need not see every physics step has them called once a period,
         # around one mj_step call of all the period's steps (MuJoCo's loop, not Python's)
         self._per_step = bool(getattr(scene, "per_step_hooks", True)) and self._nsub > 1
@@ -205,6 +206,28 @@ class MujocoBackend:
         self._ctrl_pos = d.ctrl[a0:a0 + nc]
         self._ctrl_mot = d.ctrl[a0 + nc:a0 + 2 * nc]
         self._pos_mv, self._mot_mv = memoryview(self._ctrl_pos), memoryview(self._ctrl_mot)  # the same ctrl
+        # The rig's position actuators hold their target in their activation (integrator
+        # dynamics, `primdsl.sim.rig`): ``act`` is the target, ``ctrl`` its velocity and
+        # ``actrange`` a ramp's goal, so that where a control period is one physics step
+        # MuJoCo moves a ramp and stops it at its goal (`_int`). A model whose position
+        # actuators have no activation (an articulated hand's) holds the target in ctrl;
+        # there, with several physics steps a period and for dithers, `step` moves it.
+        integ = int(mujoco.mjtDyn.mjDYN_INTEGRATOR)
+        if nc and all(int(m.actuator_dyntype[a0 + k]) == integ for k in range(nc)):
+            adr = [int(m.actuator_actadr[a0 + k]) for k in range(nc)]
+            if adr != list(range(adr[0], adr[0] + nc)):
+                raise AssertionError("rig position actuators' activations are not contiguous")
+            self._target_mv = memoryview(d.act[adr[0]:adr[0] + nc])
+            self._int = self._nsub == 1
+        else:
+            self._target_mv = self._pos_mv
+            self._int = False
+        self._actrange = m.actuator_actrange
+        # channel -> [period, feed-forward, start, step a period, goal, arrival found, period sent]
+        # of a ramp MuJoCo moves: in `period` its feed-forward ends (or its arrival is found)
+        self._moving: dict[int, list] = {}
+        self._next_event = math.inf
+        self._narrow = [False] * nc  # channel -> its actrange is a ramp's, not the wide one
         self._act_len = d.actuator_length[a0:a0 + nc]
         self._sensordata = d.sensordata
         self._geom_xpos = d.geom_xpos
@@ -251,7 +274,7 @@ class MujocoBackend:
         for f in self.hand.fingers:  # park unused fingers: an offset from home on the palm
             if not f.used:
                 for axis, i in self._finger_ch.get(f.name, {}).items():
-                    self._ctrl_pos[i] = self.park_offset[AXIS_INDEX[axis]]
+                    self._target_mv[i] = self.park_offset[AXIS_INDEX[axis]]
         self._t0 = float(self.data.time)
         self._last_time = self._t0
         self._now = 0.0
@@ -293,36 +316,52 @@ class MujocoBackend:
     def resend(self, finger: str, axis: str, position: float) -> None:
         """`primdsl.backend.resend_command`: the axis' last command from `position`. On a
         channel whose ramp is still moving (no dither) and whose gains are what `_apply`
-        would set now, the same as `_apply` of that command: the ramp's row starts again
-        from `position` (its rate, goal and feed-forward, the motor's control and the
-        gains are the command's already). A subclass with its own `_apply` (the
-        articulated hands, whose p gains follow the fingers' effective mass) gets the
-        full command."""
+        would set now, the same as `_apply` of that command: the ramp starts again from
+        `position` (its row here, or the target, goal range and arrival of a ramp MuJoCo
+        moves; its rate, feed-forward, the motor's control and the gains are the
+        command's already). A subclass with its own `_apply` (the articulated hands, whose
+        p gains follow the fingers' effective mass) gets the full command."""
         route = self._route.get((finger, axis))
         if route is None:
             resend_command(self, self._other_cmds[(finger, axis)], finger, axis, position)
             return
         i, base = route
-        r = self._ramps.get(i)
         cmd = self._cmds[i]
-        if (r is None or not r[1] or r[5] or not self._plain_apply  # arrived, a dither, a subclass's _apply
-                or (self._K[i] != self._kp0[i] or self._D[i] != self._kv0[i] or r[4] != self._kv0[i] * cmd.velocity
+        r = self._ramps.get(i)
+        if r is not None:
+            ff = r[4] if r[1] and not r[5] else None  # arrived or a dither: in full
+        else:
+            e = self._moving.get(i)
+            ff = None if e is None else e[1]
+        if (ff is None or not self._plain_apply
+                or (self._K[i] != self._kp0[i] or self._D[i] != self._kv0[i] or ff != self._kv0[i] * cmd.velocity
                     if cmd.mode == "p" else
                     self._K[i] != cmd.stiffness or self._D[i] != max(cmd.damping, self._fd[i]))):  # gains since
             self._apply(i, cmd.at(position), base)  # the command again, in full
             return
         x = position - base
-        self._pos_mv[i] = x
-        r[0], r[3], r[8], r[9] = x, 0, 1, False
+        self._target_mv[i] = x
+        if r is not None:
+            r[0], r[3], r[8], r[9] = x, 0, 1, False
+            return
+        goal = e[4]
+        a = self._a0 + i
+        self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
+        s = self._steps
+        e[0], e[2], e[5], e[6] = s + 1, x, False, s
+        if s + 1 < self._next_event:
+            self._next_event = s + 1
 
     def _apply(self, i: int, cmd: AxisCommand, base: float) -> None:
         mode = cmd.mode
-        ramps = self._ramps
+        ramps, target = self._ramps, self._target_mv
         self._cmds[i] = cmd
+        if self._moving and i in self._moving:
+            del self._moving[i]  # `_next_event` may be early now: `_events` looks again
         if mode == "p":
             code, K, damp = _P, self._kp0[i], self._kv0[i]
             x = cmd.position - base
-            self._pos_mv[i] = x
+            target[i] = x
             v = cmd.velocity
             ff = damp * v
             self._mot_mv[i] = ff
@@ -334,7 +373,7 @@ class MujocoBackend:
             code, K, D = _I, float(cmd.stiffness), float(cmd.damping)
             damp = max(D, self._fd[i])
             x = cmd.position - base
-            self._pos_mv[i] = x
+            target[i] = x
             v = cmd.velocity
             ff = D * v
             self._mot_mv[i] = cmd.force + ff
@@ -344,14 +383,36 @@ class MujocoBackend:
             g = cmd.goal
             dt = self.control_period
             amp = cmd.dither
-            if amp:
-                self._pos_mv[i] = x + amp * math.sin(cmd.dither_phase)
             dx = v * dt
             goal = None if g is None or not v else g - base
-            ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
-                        1, False]  # the arrival period, found when the ramp first moves (a resend may come first)
-        elif i in ramps:
-            del ramps[i]
+            if self._int and not amp:  # MuJoCo moves it: its velocity in ctrl, stopped at the goal
+                if i in ramps:
+                    del ramps[i]
+                self._pos_mv[i] = v
+                a = self._a0 + i
+                if goal is None:
+                    if self._narrow[i]:
+                        self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
+                        self._narrow[i] = False
+                else:
+                    self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
+                    self._narrow[i] = True
+                    s = self._steps  # its arrival period is found in the period it first moves
+                    self._moving[i] = [s + 1, ff, x, dx, goal, False, s]
+                    if s + 1 < self._next_event:
+                        self._next_event = s + 1
+            else:
+                if amp:
+                    target[i] = x + amp * math.sin(cmd.dither_phase)
+                ramps[i] = [x, dx, goal, 0, ff, amp, 2 * math.pi * cmd.dither_frequency * dt, cmd.dither_phase,
+                            1, False]  # the arrival period, found when the ramp first moves (a resend may come first)
+                if self._int:
+                    self._wide(i)
+        else:
+            if i in ramps:
+                del ramps[i]
+            if self._int:
+                self._wide(i)
         if code != self._mode[i] or K != self._K[i] or damp != self._D[i]:
             a = self._a0 + i
             self._gain[a, 0] = K
@@ -359,14 +420,43 @@ class MujocoBackend:
             self._bias[a, 2] = -damp
             self._mode[i], self._K[i], self._D[i] = code, K, damp
 
+    def _wide(self, i: int) -> None:
+        """A position actuator whose target MuJoCo does not move: no velocity, no goal."""
+        self._pos_mv[i] = 0.0
+        if self._narrow[i]:
+            a = self._a0 + i
+            self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
+            self._narrow[i] = False
+
+    def _events(self) -> None:
+        """The ramps MuJoCo moves that reach their goal in this period (from the first
+        period they move, the arrival period `_arrival` finds, as for a ramp moved here):
+        the target is the goal, the velocity and its feed-forward end."""
+        s, moving = self._steps, self._moving
+        for i, e in list(moving.items()):
+            if e[0] > s:
+                continue
+            if not e[5]:
+                e[5] = True
+                e[0] = e[6] + _arrival(e[2], e[3], e[4])
+                if e[0] > s:
+                    continue
+            self._mot_mv[i] -= e[1]
+            self._pos_mv[i] = 0.0
+            self._target_mv[i] = e[4]
+            del moving[i]
+        self._next_event = min((e[0] for e in moving.values()), default=math.inf)
+
     def step(self) -> None:
+        if self._steps >= self._next_event:
+            self._events()
         ramps = self._ramps
         # `AxisCommand.setpoint` for every channel on a ramp or a dither, from the
         # precomputed rows of `_ramps`: before the period `_arrival` finds (in the first
         # period the ramp moves), the ramp's ``start + rate * times`` as `ramp` computes
         # it, from then on its goal
         if ramps:
-            pos = self._pos_mv
+            pos = self._target_mv
             ended = None
             for i, r in ramps.items():
                 n = r[3]
@@ -395,18 +485,21 @@ class MujocoBackend:
             before(m, d)
             mj_step(m, d)
             after(m, d)
-        elif nsub:
-            before(m, d)
-            mj_step(m, d, nsub)
-            after(m, d)
+            # MuJoCo's clock, summed as MuJoCo sums it (``time += timestep``): the property
+            # read costs more than a tenth of a period's Python; `_check_speed` compares
+            t = self._last_time = self._last_time + self._h
         else:
-            self._substeps(m, d)
+            if nsub:
+                before(m, d)
+                mj_step(m, d, nsub)
+                after(m, d)
+            else:
+                self._substeps(m, d)
+            t = d.time
+            if not t > self._last_time:  # MuJoCo resets the state on bad qpos/qvel/qacc
+                self._reset_fault(f"after t={self._last_time:.4f} s")
+            self._last_time = t
         n = self._steps = self._steps + 1
-        t = d.time
-        if not t > self._last_time:  # MuJoCo resets the state on bad qpos/qvel/qacc
-            raise BackendFault(f"MuJoCo reset the simulation after t={self._last_time:.4f} s "
-                               "(bad accelerations)", kind="simulation_unstable")
-        self._last_time = t
         self._now = t - t0
         if not n % every:
             self._check_speed(t)
@@ -435,7 +528,12 @@ class MujocoBackend:
                 step(m, d)
             after(m, d)
 
+    def _reset_fault(self, when: str) -> None:
+        raise BackendFault(f"MuJoCo reset the simulation {when} (bad accelerations)", kind="simulation_unstable")
+
     def _check_speed(self, t: float) -> None:
+        if self.data.time != t:  # MuJoCo reset the state (its clock went back) since the last check
+            self._reset_fault(f"between t={t - self._h * self._check_every:.4f} and {t:.4f} s")
         w = self._warnings  # live counters: bad qpos, qvel, qacc (MuJoCo reset the state)
         if w[3] or w[4] or w[5]:
             raise BackendFault(f"MuJoCo found a bad state (NaN, inf or huge) before "

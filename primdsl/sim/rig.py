@@ -17,6 +17,8 @@ from primdsl.records import record
 from primdsl.sim.scene import SimFinger, SimHand
 from primdsl.names import AXIS_INDEX
 
+#: m, the activation range of a position actuator when no goal bounds its target (beyond any travel)
+ACT_RANGE = 10.0
 _UNIT = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 _CAPSULE_QUAT = {  # rotate the capsule's local z onto the tip axis
     "x": (np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0),
@@ -192,6 +194,12 @@ def add_rig(spec: mujoco.MjSpec, hand: SimHand, origin: np.ndarray,
         trn = mujoco.mjtTrn.mjTRN_TENDON if ch.tendon else mujoco.mjtTrn.mjTRN_JOINT
         act = spec.add_actuator(name=f"{ch.joint}_p", target=ch.target, trntype=trn)
         act.set_to_position(kp=ch.kp, kv=ch.kv)
+        # its target is its activation and its ctrl the target's velocity: MuJoCo moves a
+        # ramp's target step by step and stops it at the goal (actrange)
+        act.dyntype = mujoco.mjtDyn.mjDYN_INTEGRATOR
+        act.dynprm[0] = 1.0
+        act.actlimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.actrange = [-ACT_RANGE, ACT_RANGE]
     for ch in channels:
         trn = mujoco.mjtTrn.mjTRN_TENDON if ch.tendon else mujoco.mjtTrn.mjTRN_JOINT
         act = spec.add_actuator(name=f"{ch.joint}_f", target=ch.target, trntype=trn)

@@ -39,6 +39,11 @@ def cmd(b, f, axis, mode, **kw) -> None:
     b.command(f, axis, AxisCommand(mode, **kw))
 
 
+def target(b, i: int) -> float:
+    """The p/i target of channel i: the rig's position actuator's activation."""
+    return float(b._target_mv[i])
+
+
 def run(b, seconds: float) -> None:
     for _ in range(int(round(seconds / b.control_period))):
         b.step()
@@ -215,6 +220,20 @@ def test_blow_up_raises_backend_fault():
     assert err.value.kind == "simulation_unstable"
 
 
+def test_a_reset_the_warnings_do_not_show_is_found_from_the_clock():
+    """With one physics step a period the backend sums MuJoCo's clock itself (the time
+    property costs more than the rest of a period's bookkeeping); a state reset that sets
+    the clock back is found at the next speed check, within `speed_check_every` periods."""
+    b = backend()
+    run(b, 0.05)
+    assert b.time() == b.data.time == b._last_time  # the same sum, bit for bit
+    mujoco.mj_resetData(b.model, b.data)  # the clock back to 0, no warning
+    with pytest.raises(BackendFault) as err:
+        for _ in range(b._check_every):
+            b.step()
+    assert err.value.kind == "simulation_unstable" and "reset the simulation between" in str(err.value)
+
+
 def test_trace_hook_records_each_tick():
     rows: list[dict] = []
     b = backend(trace=rows.append)
@@ -237,29 +256,64 @@ def test_a_ramp_command_moves_its_target_to_the_goal_and_holds_there():
     i = b._route[("f2", "z")][0]
     targets = []
     for _ in range(300):
+        targets.append(target(b, i))  # the target the period's physics step runs with
         b.step()
-        targets.append(float(b._ctrl_pos[i]))
     steps = np.diff(targets)
     assert steps[:150] == pytest.approx(0.02 * b.control_period, abs=1e-12)  # on its own
-    assert max(targets) == pytest.approx(targets[-1]) and targets[-1] - targets[0] == pytest.approx(0.004, abs=1e-9)
+    assert max(targets) == targets[-1] == goal - b._route[("f2", "z")][1]  # stopped at the goal
+    assert targets[-1] - targets[0] == pytest.approx(0.004, abs=1e-9)
     assert float(b._ctrl_mot[i]) == 0.0  # the velocity feed-forward ends with the ramp
+    assert float(b._ctrl_pos[i]) == 0.0 and i not in b._moving  # and so does the target's velocity
     run(b, 0.3)
     assert b.position("f2")[2] == pytest.approx(goal, abs=2e-4)  # the tip got there
 
 
-@pytest.mark.parametrize("speed, distance", [(0.02, 0.004), (-0.02, -0.004), (0.013, 0.0031), (0.05, 1e-6),
-                                             (0.001, 0.0007), (-0.04, 0.0)])
-def test_a_ramp_moves_as_ramp_defines_it_bit_for_bit(speed, distance):
-    """Period by period the target is ``ramp(start, velocity * period, k, goal)`` exactly
-    (the backend finds the arrival period once, at the command): goals on a step and off one."""
+RAMPS = [(0.02, 0.004), (-0.02, -0.004), (0.013, 0.0031), (0.05, 1e-6), (0.001, 0.0007), (-0.04, 0.0)]
+
+
+@pytest.mark.parametrize("speed, distance", RAMPS)
+def test_mujoco_moves_a_ramp_as_ramp_defines_it(speed, distance):
+    """A control period of one physics step: MuJoCo moves the target (the activation, its
+    velocity in ctrl, the goal its range). Period by period it is ``ramp(start, velocity *
+    period, k, goal)`` to rounding (MuJoCo sums the steps where `ramp` multiplies), the
+    feed-forward ends in the period `ramp` arrives in, and the target is then the goal
+    exactly: goals on a step and off one."""
     b = backend(noise=0.0)
+    assert b._int
+    z0 = b.position("f2")[2]
+    i, base = b._route[("f2", "z")]
+    cmd(b, "f2", "z", "p", position=z0, velocity=speed, goal=z0 + distance)
+    dx = speed * b.control_period
+    ff = float(b._ctrl_mot[i])
+    assert ff == b._kv0[i] * speed and float(b._ctrl_pos[i]) == speed
+    goal = z0 + distance - base
+    arrive = _arrival(z0 - base, dx, goal)
+    for k in range(int(abs(distance / dx)) + 5):
+        want = ramp(z0 - base, dx, k, goal)
+        b.step()  # period k; the events of period k come first
+        assert float(b._ctrl_mot[i]) == (ff if k < arrive else 0.0), k  # what period k ran with
+        if k >= arrive:
+            assert float(b._ctrl_pos[i]) == 0.0 and target(b, i) == goal == want, k  # held at the goal
+        else:  # after period k's step: the target of period k + 1
+            assert target(b, i) == pytest.approx(ramp(z0 - base, dx, k + 1, goal), rel=0, abs=1e-15), k
+    assert i not in b._ramps and i not in b._moving  # arrived: nothing moves it any more
+
+
+@pytest.mark.parametrize("speed, distance", RAMPS)
+def test_a_ramp_of_several_physics_steps_a_period_moves_as_ramp_defines_it_bit_for_bit(speed, distance):
+    """A control period of two physics steps: the backend moves the target a period at a
+    time (MuJoCo would move it within the period), ``ramp(start, velocity * period, k,
+    goal)`` exactly (the arrival period found once, when it first moves)."""
+    b = backend(noise=0.0, control_period=0.002)
+    assert not b._int and b._nsub == 2
     z0 = b.position("f2")[2]
     i, base = b._route[("f2", "z")]
     cmd(b, "f2", "z", "p", position=z0, velocity=speed, goal=z0 + distance)
     dx = speed * b.control_period
     for k in range(int(abs(distance / dx)) + 5):
         b.step()
-        assert float(b._ctrl_pos[i]) == ramp(z0 - base, dx, k, z0 + distance - base), k
+        assert target(b, i) == ramp(z0 - base, dx, k, z0 + distance - base), k
+        assert float(b._ctrl_pos[i]) == 0.0  # MuJoCo does not move it
     assert i not in b._ramps  # arrived: nothing moves it any more
 
 
@@ -279,25 +333,27 @@ def test_a_dither_moves_the_target_up_and_down_around_the_setpoint():
     z0 = b.position("f2")[2]
     cmd(b, "f2", "z", "p", position=z0, dither=0.002, dither_frequency=5.0, dither_phase=math.pi / 2)
     i = b._route[("f2", "z")][0]
-    base = float(b._ctrl_pos[i]) - 0.002  # sent at the crest: sin(pi / 2) = 1
+    base = target(b, i) - 0.002  # sent at the crest: sin(pi / 2) = 1
     targets = []
     for _ in range(400):
         b.step()
-        targets.append(float(b._ctrl_pos[i]) - base)
+        targets.append(target(b, i) - base)
     t = np.arange(400) * b.control_period  # after the k-th step: the target of period k - 1
     assert targets == pytest.approx(0.002 * np.cos(2 * math.pi * 5.0 * t), abs=1e-12)
     cmd(b, "f2", "z", "p", position=z0)  # a command without one stops it
     run(b, 0.05)
-    assert float(b._ctrl_pos[i]) == pytest.approx(base)
+    assert target(b, i) == pytest.approx(base) and float(b._ctrl_pos[i]) == 0.0
 
 
+@pytest.mark.parametrize("period", [0.001, 0.002])
 @pytest.mark.parametrize("mode", ["p", "i"])
-def test_a_resend_is_the_last_command_from_another_position_bit_for_bit(mode):
+def test_a_resend_is_the_last_command_from_another_position_bit_for_bit(mode, period):
     """`resend` (a ramp held back a period) leaves the backend as the full command
-    `AxisCommand.at(position)` does: target, motor control, gains and the ramp's periods
-    after it, while the ramp moves and once it has arrived."""
+    `AxisCommand.at(position)` does: target, controls, gains, goal range and the ramp's
+    periods after it, while the ramp moves and once it has arrived; MuJoCo moving it (one
+    physics step a period) or the backend (two)."""
     kw = {"force": 0.3, "stiffness": 200.0, "damping": 5.0} if mode == "i" else {}
-    fast, full = backend(noise=0.0), backend(noise=0.0)
+    fast, full = backend(noise=0.0, control_period=period), backend(noise=0.0, control_period=period)
     z0 = fast.position("f2")[2]
     i = fast._route[("f2", "z")][0]
     first = AxisCommand(mode, position=z0, velocity=0.02, goal=z0 + 0.001, **kw)  # 50 periods
@@ -306,17 +362,19 @@ def test_a_resend_is_the_last_command_from_another_position_bit_for_bit(mode):
     x = z0
     for k in range(120):
         if k % 3 == 1:  # held back: the same command from where the target stands
-            x = float(fast._ctrl_pos[i]) + fast._route[("f2", "z")][1]
+            x = target(fast, i) + fast._route[("f2", "z")][1]
             fast.resend("f2", "z", x)
             full.command("f2", "z", first.at(x))
         for b in (fast, full):
             b.step()
-        assert float(fast._ctrl_pos[i]) == float(full._ctrl_pos[i]), k
-        assert float(fast._ctrl_mot[i]) == float(full._ctrl_mot[i]), k
+        assert target(fast, i) == target(full, i), k
+        assert np.array_equal(fast.data.ctrl, full.data.ctrl), k
         assert np.array_equal(fast.model.actuator_gainprm, full.model.actuator_gainprm)
         assert np.array_equal(fast.model.actuator_biasprm, full.model.actuator_biasprm)
-        assert (i in fast._ramps) == (i in full._ramps), k
-    assert i not in fast._ramps and float(fast._ctrl_mot[i]) == pytest.approx(0.3 if mode == "i" else 0.0)  # arrived
+        assert np.array_equal(fast.model.actuator_actrange, full.model.actuator_actrange)
+        assert (i in fast._ramps) == (i in full._ramps) and fast._moving == full._moving, k
+    assert i not in fast._ramps and i not in fast._moving  # arrived
+    assert float(fast._ctrl_mot[i]) == pytest.approx(0.3 if mode == "i" else 0.0)
 
 
 def test_a_resend_on_a_backend_with_its_own_apply_is_the_full_command():
