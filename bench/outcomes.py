@@ -6,10 +6,11 @@
 `record` runs `primdsl run --format json` for the childproof cap on utah_mit and the towel
 on fig6_minimal and yaskawa_4f, each without and with the default faults (seeds 0 to
 trials - 1), and keeps each trial's record without its wall-clock fields. `compare` says
-per cell how many succeed before and after, how many records are identical, and for
-every seed whose verdict, failure class, final state or simulated time changed, what it
-was and what it is; differences below that (a sensed value in its last digit) are
-counted by field. This is how a change to the controller or the backend shows that the
+per cell how many succeed before and after, how many records are identical, for every
+seed whose verdict, failure class or final state changed what it was and what it is,
+how far the trials' simulated durations moved (how many, the largest and the median
+change), and how many records differ in each other field (a sensed value in its last
+digit). This is how a change to the controller or the backend shows that the
 outcomes are the same, or which seeds moved and how.
 """
 from __future__ import annotations
@@ -24,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CELLS = [("childproof_cap", "utah_mit"), ("towel_picking", "fig6_minimal"), ("towel_picking", "yaskawa_4f")]
 FAULTS = ("none", "default")
 WALL = ("wall_s", "physics_s", "run_s")  # the machine's, not the outcome's
-MAIN = ("success", "failure", "state", "sim_s")  # what a changed outcome is
+MAIN = ("success", "failure", "state")  # what a changed outcome is
 
 
 def record(out: Path, trials: int, jobs: int) -> None:
@@ -57,6 +58,7 @@ def compare(before: Path, after: Path) -> int:
         same = sum(1 for s, r in a_by.items() if b_rows.get(s) == r)
         fields: dict[str, int] = {}
         moved = []
+        dt = []
         for s, r in sorted(a_by.items()):
             q = b_rows.get(s)
             if q is None:
@@ -65,13 +67,17 @@ def compare(before: Path, after: Path) -> int:
             for k in set(r) | set(q):
                 if r.get(k) != q.get(k):
                     fields[k] = fields.get(k, 0) + 1
+            if r.get("sim_s") != q.get("sim_s"):
+                dt.append(abs(q["sim_s"] - r["sim_s"]))
             if any(r.get(k) != q.get(k) for k in MAIN):
                 moved.append(f"  seed {s}: " + ", ".join(
                     f"{k} {r.get(k)!r} -> {q.get(k)!r}" for k in MAIN if r.get(k) != q.get(k)))
         verdicts = sum(1 for s, r in a_by.items() if s in b_rows and b_rows[s]["success"] != r["success"])
         changed_total += verdicts
+        dur = (f"{len(dt)} durations moved (largest {max(dt):.3f} s, median {sorted(dt)[len(dt) // 2]:.3f} s)"
+               if dt else "no duration moved")
         print(f"{name}: {ok_a}/{len(a_rows)} -> {ok_b}/{len(b_rows)}; identical {same}/{len(a_rows)}; "
-              f"verdicts changed {verdicts}; outcomes moved {len(moved)}; fields differing {fields or 'none'}")
+              f"verdicts changed {verdicts}; outcomes moved {len(moved)}; {dur}; fields differing {fields or 'none'}")
         for line in moved:
             print(line)
     return 1 if changed_total else 0
