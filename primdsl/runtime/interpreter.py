@@ -129,6 +129,7 @@ class Interpreter:
         # this period's readings, read from the backend at most once a period
         self._pcache: dict = {}
         self._fcache: dict = {}
+        self._compiled: dict[int, tuple] = {}  # id of an expression -> (it, `compile` of it)
         self._pos = self._reader(self._pcache, backend.position)
         self._force = self._reader(self._fcache, backend.force)
 
@@ -218,6 +219,15 @@ class Interpreter:
 
     # ------------------------------------------------------------------ expressions
     def compile(self, e: P.PExpr) -> Callable[[], float]:
+        """The expression as a function of the run's readings, made once per expression
+        of the program (its functions hold nothing of a state's entry: a state entered
+        again evaluates the same ones)."""
+        got = self._compiled.get(id(e))
+        if got is None:  # kept with the expression, so that its id is not another's later
+            got = self._compiled[id(e)] = (e, self._compile_expr(e))
+        return got[1]
+
+    def _compile_expr(self, e: P.PExpr) -> Callable[[], float]:
         k = e.kind
         if k == "const":
             v = e.value
