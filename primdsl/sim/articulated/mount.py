@@ -23,6 +23,10 @@ PREFIX = "hand/"
 DEFAULT_TORQUE_LIMIT = 0.7
 #: fraction of a one-sided joint range (from its lower end) of the nominal posture
 NOMINAL_FRACTION = 0.4
+#: a planar task's nominal posture: fraction of a one-sided joint range (from its lower
+#: end) of each mapped finger's last joint, less bent than the others (the towel on the
+#: Allegro, seeds 0-39: 35 of 40 against 28 at `NOMINAL_FRACTION`)
+PLANAR_LAST_FRACTION = 0.3
 #: fraction of a one-sided joint range of the parked (curled) posture of unused fingers
 PARK_FRACTION = 0.9
 #: fraction of the model's joint damping the controller cancels on the mapped fingers'
@@ -410,6 +414,11 @@ def build_articulated(spec: mujoco.MjSpec, hand: SimHand, model_path: str | Path
     hinge = [j for j in range(child.njnt) if int(child.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))]
     used_joints = {j for f in mf.values() for j in f.joints}
     nominal = {j: nominal_angle(*child.jnt_range[j], NOMINAL_FRACTION) if child.jnt_limited[j] else 0.0 for j in hinge}
+    if plane and len(plane) == 2:  # a planar task: each mapped finger's last joint less bent
+        for f in mf.values():
+            j = f.joints[-1]
+            if child.jnt_limited[j]:
+                nominal[j] = nominal_angle(*child.jnt_range[j], PLANAR_LAST_FRACTION)
     finger_of_profile = {child.joint(j).id for js in finger_joints.values() for j in js}
     park_ids = {j: _park_angle(child, j, j in finger_of_profile) for j in hinge if j not in used_joints}
     ids = {name: [child.joint(j).id for j in js] for name, js in finger_joints.items()}
