@@ -68,7 +68,7 @@ class MujocoBackend:
         self.layout: RigLayout = add_rig(spec, hand, self.origin, tuple(self.palm_home), gains)
         self._compile(spec, time_physics)
         self._setup_channels()
-        scene.bind(self.model, self.data)
+        self._bind_scene()
         self._last_time = float(self.data.time)
         self._init_run_state(view, realtime)
 
@@ -93,6 +93,12 @@ class MujocoBackend:
         spec.modelname = f"{scene.name}_{hand.name}"
         spec.compiler.degree = False  # every angle a scene puts in the spec is in radians
         return spec
+
+    def _bind_scene(self) -> None:
+        """Tell the scene which geom is each finger's tip (``finger_tip_geoms``: the rig's
+        ``tip_<finger>``, an articulated hand's fingertip), then bind it to the model."""
+        self.scene.finger_tip_geoms = dict(self.layout.tip_geoms)
+        self.scene.bind(self.model, self.data)
 
     def _compile(self, spec, time_physics: bool) -> None:
         """Add the scene to a spec that holds the hand, compile it, and split the control

@@ -84,7 +84,7 @@ class ArticulatedBackend(MujocoBackend):
                     self._route.pop((f.name, a), None)
         self._setup_controller()
         self._sample_workspace()
-        scene.bind(self.model, self.data)
+        self._bind_scene()
         self._last_time = float(self.data.time)
         self.unseen: dict[str, list[float]] = {}
         self.first_unseen: tuple | None = None  # (body, force, state, time) of the first above `unseen_force`

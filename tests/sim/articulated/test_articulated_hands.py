@@ -402,3 +402,16 @@ def test_a_force_axis_whose_object_gives_way_lets_its_integral_go():
             be.step()
         left[speed] = be._fint[i]
     assert abs(left[0.02]) < 0.1 and left[math.inf] < -0.9
+
+
+def test_a_scene_file_judges_an_articulated_hands_own_fingertips():
+    """A data scene's verdict measures a finger at the hand's fingertip (the backend tells
+    the scene its tip geoms): before, a scene file on an MJCF hand found no `tip_f2` and
+    every trial ended `verdict_error`."""
+    from primdsl.sim.run import run_trial
+
+    p = _plan("sheet.prim", HANDS["allegro"], tip_sensors=True)
+    r = run_trial(p, 0, max_time=0.05)
+    assert "verdict failed" not in r.detail, r.detail
+    assert {"position(f2).x", "position(f2).z"} <= set(r.measures)
+    assert 0.0 < r.measures["position(f2).z"] < 0.1  # the tip over the table, in metres
