@@ -350,9 +350,7 @@ class MujocoBackend:
         if r is not None:
             r[0], r[3], r[8], r[9] = x, 0, 1, False
             return
-        goal = e[4]
-        a = self._a0 + i
-        self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
+        self._range_to(i, x, e[4])
         s = self._steps
         e[0], e[2], e[5], e[6] = s + 1, x, False, s
         if s + 1 < self._next_event:
@@ -395,14 +393,10 @@ class MujocoBackend:
                 if i in ramps:
                     del ramps[i]
                 self._pos_mv[i] = v
-                a = self._a0 + i
                 if goal is None:
-                    if self._narrow[i]:
-                        self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE
-                        self._narrow[i] = False
+                    self._unbound(i)
                 else:
-                    self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
-                    self._narrow[i] = True
+                    self._range_to(i, x, goal)
                     s = self._steps  # its arrival period is found in the period it first moves
                     self._moving[i] = [s + 1, ff, x, dx, goal, False, s]
                     if s + 1 < self._next_event:
@@ -429,6 +423,16 @@ class MujocoBackend:
     def _wide(self, i: int) -> None:
         """A position actuator whose target MuJoCo does not move: no velocity, no goal."""
         self._pos_mv[i] = 0.0
+        self._unbound(i)
+
+    def _range_to(self, i: int, x: float, goal: float) -> None:
+        """Channel i's target bounded by a ramp from `x` to `goal` (MuJoCo stops it there)."""
+        a = self._a0 + i
+        self._actrange[a, 0], self._actrange[a, 1] = (x, goal) if goal > x else (goal, x)
+        self._narrow[i] = True
+
+    def _unbound(self, i: int) -> None:
+        """Channel i's target unbounded again (the wide range), if a ramp had bounded it."""
         if self._narrow[i]:
             a = self._a0 + i
             self._actrange[a, 0], self._actrange[a, 1] = -ACT_RANGE, ACT_RANGE

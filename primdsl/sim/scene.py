@@ -79,6 +79,11 @@ class Scene(Protocol):
         """Where the palm waits at start, in the nominal task frame, metres."""
         ...
 
+    #: finger name -> the name of its tip geom in the compiled model (the rig's
+    #: ``tip_<finger>``, an articulated hand's own fingertip); set by the backend before
+    #: it calls `bind`, for a scene that measures fingers
+    finger_tip_geoms: dict[str, str]
+
     def bind(self, model: "mujoco.MjModel", data: "mujoco.MjData") -> None: ...
 
     def before_step(self, model: "mujoco.MjModel", data: "mujoco.MjData") -> None: ...

@@ -56,6 +56,7 @@ class DataScene:
     per_step_hooks = False
 
     def __init__(self, spec: S.SceneSpec, seed: int) -> None:
+        self.finger_tip_geoms: dict[str, str] = {}  # the backend's, set before `bind` (else the rig's names)
         self.spec = spec
         self.name = spec.name
         self.timestep = spec.timestep
@@ -198,10 +199,9 @@ class DataScene:
             bid = model.body(alias.get(name, name)).id
             self._body[name] = bid
             self._geoms[name] = {i for i in range(model.ngeom) if model.geom_bodyid[i] == bid}
-        tips = getattr(self, "finger_tip_geoms", None) or {}  # set by the backend: the hand's tip geoms
         for f in self.spec.fingers:
             try:
-                gid = model.geom(tips.get(f.name, f"tip_{f.name}")).id
+                gid = model.geom(self.finger_tip_geoms.get(f.name, f"tip_{f.name}")).id
             except KeyError:
                 continue  # a finger of the scene the task does not use
             self._geoms[f.name] = {gid}
