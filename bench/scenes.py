@@ -41,7 +41,7 @@ try:  # offscreen OpenGL for the pictures, chosen before mujoco is imported
     prepare_gl()
 except RenderError:
     pass
-from primdsl.sim.run import plan, run_trial, wilson  # noqa: E402
+from primdsl.sim.run import plan, run_trial, simulator_version, wilson  # noqa: E402
 from primdsl.sim.sweep import run_trials  # noqa: E402
 
 #: scene -> (task file, hand)
@@ -110,7 +110,7 @@ def frames(scene: str, reps: int = 3) -> dict[str, Any]:
 
 def markdown(m: dict[str, Any]) -> str:
     lines = [f"### Data scenes (`python bench/scenes.py`{' --quick' if m['quick'] else ''}, {m['date']}, "
-             f"load {m['load']})", "",
+             f"load {m['load']}, {m.get('simulator', 'mujoco')})", "",
              "| scene | task | hand | faults | successes | rate | 95 % Wilson | failures |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for scene, cells in m["success"].items():
@@ -141,7 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     n = a.trials or (20 if a.quick else 200)
     seeds = [0] if a.quick else [0, 1, 2]
     m: dict[str, Any] = {"quick": a.quick, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-                         "load": [round(x, 2) for x in os.getloadavg()], "success": {}, "overhead": {}}
+                         "load": [round(x, 2) for x in os.getloadavg()], "simulator": simulator_version(),
+                         "success": {}, "overhead": {}}
     for scene in CELLS:
         m["success"][scene] = {}
         for prof in PROFILES:

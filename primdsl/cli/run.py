@@ -334,7 +334,7 @@ def summary_text(s: Any) -> str:
         lines.append("  failures: none")
     if s.elapsed > 0 and s.ran:
         lines.append(f"  throughput: {s.ran} trials in {s.elapsed:.1f} s = {s.ran / s.elapsed:.2f} trials/s "
-                     f"({s.jobs} job{'s' if s.jobs != 1 else ''}, engine {s.engine})")
+                     f"({s.jobs} job{'s' if s.jobs != 1 else ''}, engine {s.engine}, {s.simulator})")
     injected = [r.faults for r in s.results if r.faults]
     if injected:
         drops = sum(f.get("dropped", 0) for f in injected)

@@ -34,6 +34,16 @@ Z95 = 1.959963984540054
 UNCLASSIFIED = frozenset({"harness_error", "verdict_error", "physics_failure"})
 
 
+def simulator_version() -> str:
+    """``"mujoco X.Y.Z"``: the installed MuJoCo, read from its metadata (no import)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"mujoco {version('mujoco')}"
+    except PackageNotFoundError:  # pragma: no cover - a core dependency
+        return "mujoco (version unknown)"
+
+
 def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     """Wilson score interval of k successes in n trials ((0, 1) when n == 0)."""
     if n <= 0:
@@ -405,6 +415,9 @@ class Summary:
     interrupted: bool = False  # stopped (Ctrl-C) before every trial finished
     planned: int = 0  # trials asked for (0: as many as there are results)
     simulated_hand: dict[str, Any] = field(default_factory=dict)  # `Plan.simulated`
+    #: the physics the trials ran on, ``"mujoco 4.2.0"`` (this process's; outcomes change
+    #: between MuJoCo releases, so a result is quoted with it)
+    simulator: str = field(default_factory=lambda: simulator_version())
 
     @property
     def trials(self) -> int:
@@ -456,7 +469,7 @@ class Summary:
             "trials_per_s": round(self.ran / self.elapsed, 4) if self.elapsed > 0 else None,
             "engine": self.engine, "set": list(self.overrides), "resumed": self.resumed,
             "interrupted": self.interrupted, "planned": self.planned or n,
-            "simulated_hand": self.simulated_hand,
+            "simulated_hand": self.simulated_hand, "simulator": self.simulator,
         }
         if self.frames:
             out.update(self.frames)

@@ -40,6 +40,9 @@ def test_json_shape(bound1, capsys):
     assert out["ci95"] == [round(x, 6) for x in wilson(0, 2)]
     assert out["failures"] == {"loop_bound_exceeded": 2}
     assert [r["seed"] for r in out["results"]] == [3, 4]  # trial i uses seed S+i
+    import mujoco
+
+    assert out["simulator"] == f"mujoco {mujoco.__version__}"  # results are quoted with their physics
     for r in out["results"]:
         assert {"seed", "success", "failure", "sim_s", "wall_s"} <= set(r)
         assert r["success"] is False and r["failure"] == "loop_bound_exceeded"
