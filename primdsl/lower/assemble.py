@@ -391,7 +391,7 @@ class _Assembler:
         n = [0.0, 0.0, 0.0]
         n[AXIS_INDEX[axis]] = sign
         stuck = P.PAny(items=(
-            P.PCompare(op=">", left=P.Measure(func="force_on", args=(act.finger,), normal=tuple(n)), right=P.Const(value=act.params["max_force"])),
+            P.PCompare(op=">", left=P.Measure(func="force_on", args=(act.finger,), normal=tuple(n)), right=_setting(act, "max_force")),
             P.PTruth(expr=P.Result(action=act.action, name="stalled")),
         ))
         name = f"{s.name}.retry"
@@ -400,7 +400,7 @@ class _Assembler:
                          results=(P.SetResult(action=act.action, name="failed", value=1.0),), span=s.span)
         self.states_patch[main.name] = guard
         fingers = self.axes_of(sl.claims, settle=True)
-        fingers[act.finger][axis] = P.AxisProgram(mode="p", target=P.Const(value=-sign * act.params["backoff"]), relative=True,
+        fingers[act.finger][axis] = P.AxisProgram(mode="p", target=_scaled(_setting(act, "backoff"), -sign), relative=True,
                                                   speed=P.Const(value=0.01), source=f"{act.action} (back off)", span=s.span)
         return P.PState(name=name, origin=s.name, role="retry", description=f"{act.action}: too much force; back off, then push again",
                         fingers=fingers, guards=(P.PGuard(kind="exit", cond=P.PTrue(), target=s.name),), done=P.Arrived(),
@@ -525,3 +525,14 @@ def _lower(scope: Scope, caps, hand_name: str | None,
     if any(d.is_error for d in diags):
         return None, diags
     return program, diags
+
+
+def _setting(act: P.Activity, name: str) -> P.PExpr:
+    """An activity's setting as a program expression: its number, or the expression of the
+    hand that the interpreter evaluates when the state is entered (`P.Activity.settings`)."""
+    e = act.settings.get(name)
+    return e if e is not None else P.Const(value=act.params[name])
+
+
+def _scaled(e: P.PExpr, k: float) -> P.PExpr:
+    return P.Const(value=k * e.value) if isinstance(e, P.Const) else P.Op(op="*", args=(P.Const(value=k), e))

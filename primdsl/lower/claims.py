@@ -104,6 +104,20 @@ class ParamValues:
             self.unknown(name)
         return default
 
+    def setting(self, name: str, default: float = 0.0) -> "float | P.PExpr":
+        """A setting of a run-time activity: a number when the compiler knows it, else an
+        expression of the hand's constants only (`radius(f)`, `round(f, axis)`), which the
+        interpreter evaluates when the state is entered; one that depends on a value sensed
+        while running is M010, as for `const`."""
+        v = self.get(name)
+        if isinstance(v, P.Const):
+            return v.value
+        if v is not None and _of_the_hand(v):
+            return v
+        if v is not None:
+            self.unknown(name)
+        return default
+
     def unknown(self, name: str) -> None:
         """Report (once) that `name` must be known when the program is compiled."""
         if self.sink is None or name in self._reported:
@@ -117,6 +131,20 @@ class ParamValues:
         """Where the value of `name` was written (None: the library's default)."""
         kind, value = self.raw.get(name, ("si", None))  # type: ignore[misc]
         return getattr(value, "span", None) if kind == "ir" else None
+
+
+#: measurements fixed once the hand is known: a setting may be written in terms of them
+HAND_CONSTANTS = frozenset({"radius", "round"})
+
+
+def _of_the_hand(e) -> bool:
+    """The expression reads nothing but numbers and the hand's constants (`HAND_CONSTANTS`)."""
+    k = e.kind
+    if k == "const":
+        return True
+    if k == "op":
+        return all(_of_the_hand(a) for a in e.args)
+    return k == "measure" and e.func in HAND_CONSTANTS and e.threshold is None
 
 
 def _face_of(a: ir.PrimitiveAction, i: int) -> str:
@@ -171,6 +199,9 @@ class Context:
 
     def const(self, name: str, default: float = 0.0) -> float:
         return self._pv.const(name, default)
+
+    def setting(self, name: str, default: float = 0.0):
+        return self._pv.setting(name, default)
 
     def unknown(self, name: str) -> None:
         self._pv.unknown(name)

@@ -171,6 +171,10 @@ class Activity:
     stroke_axis: str | None = None
     sign: float = 1.0  # search: sign of the stroke; dither: sign of the inward normal
     params: dict[str, float] = field(default_factory=dict)
+    #: settings written in terms of the hand (``1.5 N + k * (radius(f2) - r2)``): known when
+    #: the trial starts, not when compiling; the interpreter evaluates them when the state is
+    #: entered, and each takes the place of the `params` value of its name
+    settings: dict[str, "PExpr"] = field(default_factory=dict)
 
 
 @_node

@@ -34,10 +34,14 @@ def lower(ctx: LowerContext) -> None:
     ctx.claim(f, nax, P.AxisProgram(mode="i", stiffness=ctx.const("stiffness", 300.0), damping=ctx.const("damping", 5.0),
                                      force=P.Const(value=0.0), source=text, span=ctx.span))
     ctx.hold_rest(f, {dax, nax})
-    params = {n: ctx.const(n) for n in ("push_limit", "wedge_force", "lift_force", "max_force", "stall_time", "stall_distance", "backoff")}
-    params.update(amplitude=ctx.const("dither"), frequency=ctx.const("frequency"), retries=float(ctx.param("retries") or 0),
-                  push_axis=float(AXIS_INDEX[dax]), push_sign=dsign)
-    ctx.activities.append(P.Activity(kind="insert", action=ctx.label, finger=f, axis=nax, sign=nsign, params=params))
+    # the activity's settings: numbers, or in terms of the hand (a lift that grows with the tip's radius)
+    given = {n: ctx.setting(n) for n in ("push_limit", "wedge_force", "lift_force", "max_force", "stall_time",
+                                         "stall_distance", "backoff")}
+    given.update(amplitude=ctx.setting("dither"), frequency=ctx.setting("frequency"))
+    params = {n: v for n, v in given.items() if isinstance(v, float)}
+    params.update(retries=float(ctx.param("retries") or 0), push_axis=float(AXIS_INDEX[dax]), push_sign=dsign)
+    ctx.activities.append(P.Activity(kind="insert", action=ctx.label, finger=f, axis=nax, sign=nsign, params=params,
+                                     settings={n: v for n, v in given.items() if not isinstance(v, float)}))
     ctx.done.append(P.Arrived(fingers=(f,)))
     ctx.touched(f, i)
 

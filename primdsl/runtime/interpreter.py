@@ -9,6 +9,8 @@ sent, in docs/api.md, "Write a backend for a real hand".
 """
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import operator
 import time as _time
@@ -509,6 +511,8 @@ class Interpreter:
             raise _RunError(f"{a.action}: no run-time activity '{a.kind}': {kind}", "program_error")
         if self._driver is None:
             self._driver = _Driver(self)
+        if a.settings:  # settings of the hand (a tip's radius), known now
+            a = dataclasses.replace(a, params={**a.params, **{n: float(self.compile(e)()) for n, e in a.settings.items()}})
         return kind.start(self._driver, a)
 
     def _setup_axes(self, st: P.PState) -> None:

@@ -216,6 +216,20 @@ def test_values_the_compiler_needs_as_numbers_cannot_be_sensed(body, where):
     assert line[m010[0].span.col - 1:].startswith(where)
 
 
+def test_an_insert_setting_may_read_the_hands_tip_radius():
+    """`lift_force = 1.5 N + 300 N/m * (radius(f2) - r2)`: no M010; the program keeps the
+    expression for the interpreter (`Activity.settings`), the numbers stay `params`, and a
+    retry's threshold and back-off read settings the same way."""
+    text = (TASKS / "towel_picking.prim").read_text(encoding="utf-8")
+    program, _ = lowered(text)
+    (ins,) = [a for a in program.state("D").activities if a.kind == "insert"]
+    assert set(ins.settings) == {"lift_force"} and "lift_force" not in ins.params
+    assert ins.params["push_limit"] == pytest.approx(3.0) and ins.params["amplitude"] == pytest.approx(0.0015)
+    sensed = text.replace("lift_force = 1.5 N + k_insert * (radius(f2) - r2)", "lift_force = 1.5 N + x0 * 1 N/m")
+    doc = api.loads(sensed)
+    assert [d.code for d in doc.diagnostics if d.severity == "error"] == ["M010"], doc.render()
+
+
 def test_a_search_impedance_parameter_needs_three_items():
     """U005 where the parameter is used (found by the fuzzer: an IndexError before)."""
     text = SENSED.replace("failure lost\n", "failure lost\nparam m2 = (0.002, 0.002) g\n").replace(

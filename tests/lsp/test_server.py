@@ -165,10 +165,12 @@ def test_hover(server):
     prim = hover("Search3(f2)", 1)
     assert "built-in primitive" in prim and "needs force information (a force sensor) | yes" in prim
     assert "| `stroke` | 40 mm |" in prim and "| `stiffness` | (0.02, 0.2, 0.2) N/mm |" in prim
-    assert "- `set Search3` in state C (line 108): `stiffness = k_search`" in prim and "`stroke = 60 mm`" in prim
+    line_of = lambda needle: TOWEL[:TOWEL.index(needle)].count("\n") + 1  # noqa: E731
+    assert f"- `set Search3` in state C (line {line_of('    set Search3')}): `stiffness = k_search`" in prim
+    assert "`stroke = 60 mm`" in prim
     param = hover("f_ref =")
     assert "**param f_ref** = `0.5 N`" in param and "reference force of the impedance control" in param
-    assert "used 1 time: line 112 (state C)" in param
+    assert f"used 1 time: line {line_of('force = f_ref')} (state C)" in param
     face = hover("Search3(f2)", 6)  # the digit 3 of Search3: face 3
     assert "back side of the towel stack" in face and "normal `(-1, 0, 0)`" in face
     finger = hover('finger f2', 7)
@@ -224,7 +226,7 @@ def test_definition_and_references(server):
     refs = server.request("textDocument/references", {**_at(uri, _pos(TOWEL, "param r2", 6)),
                                                       "context": {"includeDeclaration": True}})
     code_lines = {i for i, ln in enumerate(TOWEL.split("\n")) if "r2" in ln and not ln.lstrip().startswith("#")}
-    assert len(refs) == 5 and {r["range"]["start"]["line"] for r in refs} == code_lines
+    assert len(refs) == len(code_lines) == 6 and {r["range"]["start"]["line"] for r in refs} == code_lines
     refs = server.request("textDocument/references", {**_at(uri, _pos(TOWEL, "state C", 6)),
                                                       "context": {"includeDeclaration": False}})
     assert len(refs) == 2  # transition B -> C, transition C -> D

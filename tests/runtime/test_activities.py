@@ -7,7 +7,7 @@ import pytest
 
 from primdsl import api
 from primdsl import units as U
-from primdsl.backend import AxisCommand, ramp
+from primdsl.backend import AxisCommand, FingerInfo, ramp
 from primdsl.lower import program as P
 from primdsl.lowerings import LOWERINGS, Lowering, quantity, register_lowering
 from primdsl.runtime import ScriptedBackend, run_program
@@ -35,14 +35,19 @@ state A {{
 
 def _lowering(kind: str) -> Lowering:
     def lower(ctx):
+        after = ctx.setting("after")  # a number, or in terms of the hand: P.Activity.settings
         for i, f in ctx.fingers:
             axis, sign = ctx.normal(i)
             ctx.claim(f, axis, P.AxisProgram(mode="f", force=ctx.scaled(ctx.param("force"), sign), source=ctx.text, span=ctx.span))
             ctx.hold_rest(f, {axis})
-            ctx.activities.append(P.Activity(kind=kind, action=ctx.label, finger=f, axis=axis, params={"after": 0.02}))
+            ctx.activities.append(P.Activity(kind=kind, action=ctx.label, finger=f, axis=axis,
+                                             **({"params": {"after": after}} if isinstance(after, float)
+                                                else {"params": {"after": 0.0}, "settings": {"after": after}})))
         ctx.done.append(P.PCompare(op=">=", left=P.Measure(func="elapsed"), right=P.Const(value=0.05)))
 
-    return Lowering(f"buzz_{kind}", "a press with an activity", (quantity("force", U.FORCE, 1.0, "force"),), {"done": "bool"}, lower)
+    return Lowering(f"buzz_{kind}", "a press with an activity",
+                    (quantity("force", U.FORCE, 1.0, "force"), quantity("after", U.TIME, 0.02, "when to soften")),
+                    {"done": "bool"}, lower)
 
 
 class _Soften:
@@ -112,6 +117,26 @@ def test_a_registered_activity_acts_through_the_driver(kinds):
     assert seen[0] == AxisCommand("f", force=-2.0)
     assert seen[-1] == AxisCommand("f", force=-1.0)  # still a force command, at half the force
     assert 18 <= sum(c.force == -2.0 for c in seen) <= 22  # 20 ms at the full force
+
+
+@pytest.mark.parametrize("after, radius, periods", [("0.02 s", 0.004, 20), ("radius(f1) * 5 s/m", 0.004, 20),
+                                                   ("radius(f1) * 5 s/m", 0.006, 30)])
+def test_a_setting_written_in_terms_of_the_hand_is_known_when_the_trial_starts(kinds, after, radius, periods):
+    """A primitive's setting may read the hand's constants (`radius(f)`): the program keeps
+    the expression (`Activity.settings`) and the interpreter evaluates it against the
+    backend's fingertip when the state is entered; one read from a sensed value stays M010
+    (tests/lower/test_lower.py)."""
+    kind = kinds("soften_test3", _Soften)
+    text = TASK.format(kind=kind).replace("Buzz1(f1)\n", f"Buzz1(f1)\n    set Buzz {{\n        force = 2 N\n        after = {after}\n    }}\n")
+    program, diags = api.compile(api.loads(text))
+    assert program is not None, api.render(diags)
+    (act,) = program.state("A").activities
+    assert bool(act.settings) == ("radius" in after)
+    be = ScriptedBackend([FingerInfo("f1", tip_radius=radius)])
+    seen = []
+    r = run_program(program, be, on_tick=lambda it: seen.append(be.commands[("f1", "z")]))
+    assert r.success and r.results["Buzz1.softened"] == 1.0
+    assert periods - 2 <= sum(c.force == -2.0 for c in seen) <= periods + 2  # softened after `after`
 
 
 def test_ramp_is_the_setpoint_of_a_command():
