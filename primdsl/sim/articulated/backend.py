@@ -2,7 +2,8 @@
 bodies, with task-space hybrid control per finger: p axes by operational-space control
 through the fingertip Jacobian, f axes by the commanded force plus PI feedback on the
 sensed force, i axes as the rig's impedance, a null-space posture, a palm that follows
-fingers leaving their reach, and a count of contacts no sensor sees. Ramps, dithers and
+fingers leaving their reach, and a count of contacts no sensor sees, whose links are
+pushed off what they touch (link-contact avoidance). Ramps, dithers and
 noise are `MujocoBackend`'s. The laws and the gain set: docs/articulated.md.
 """
 from __future__ import annotations
@@ -49,6 +50,21 @@ class ArticulatedGains:
     reach_quantile: float = 0.1  # the reach box: these quantiles of the samples per axis
     follow_speed: float = 0.3  # m/s, fastest the palm follows its fingers' targets
     unseen_force: float = 1.0  # N: an unseen contact this strong is a failure cause
+    #: link-contact avoidance: a mapped finger's link other than its sensed tip touching
+    #: something outside the hand (the unseen-contact scan) is pushed off along the contact
+    #: normal. In the null space: `link_push` N per contact plus `link_push_ratio` times the
+    #: contact's normal force (at most `link_push_max`), applied at the contact point
+    #: (J_c^T F) and projected with the posture torque (off: it moved no towel trial, the
+    #: fold's normal lies in the fingertip task's space). By the palm (a task that declares
+    #: a plane): its follow offset moves along the pushes at `link_palm_speed` within the
+    #: interval that keeps every target in reach. Contacts weaker than `link_push_above` N
+    #: are left alone; after the contacts end both decay with `link_push_decay` s
+    link_push: float = 0.0  # N per contact
+    link_push_ratio: float = 0.0  # times the contact's normal force
+    link_push_max: float = 5.0  # N, the largest push per contact
+    link_push_above: float = 0.0  # N: contacts weaker than this are not pushed off
+    link_push_decay: float = 0.05  # s
+    link_palm_speed: float = 0.02  # m/s; 0: off
     reach_tolerance: float = 0.005  # m: a reach conflict this large is a failure cause
 
 
@@ -117,6 +133,16 @@ class ArticulatedBackend(MujocoBackend):
         self._body_of_hand = np.zeros(m.nbody, dtype=bool)
         for b in hand_bodies | {m.body("palm").id}:
             self._body_of_hand[b] = True
+        # the bodies a mapped finger's joints move (a contact on one of them can be pushed off)
+        mapped_dofs = {int(x) for v in self._dofs.values() for x in v}
+        self._finger_body = np.zeros(m.nbody, dtype=bool)
+        for b in range(1, m.nbody):
+            a = b
+            while a > 0 and not self._finger_body[b]:
+                for j in range(int(m.body_jntadr[a]), int(m.body_jntadr[a]) + int(m.body_jntnum[a])):
+                    if int(m.jnt_dofadr[j]) in mapped_dofs:
+                        self._finger_body[b] = True
+                a = int(m.body_parentid[a])
 
     def _reach_homes(self) -> None:
         """Inverse kinematics at build time: each mapped fingertip at its home (task frame),
@@ -231,6 +257,18 @@ class ArticulatedBackend(MujocoBackend):
         self._X = np.zeros((3 * nf, m.nv))
         self._v = np.zeros(m.nv)
         self._tau0 = np.zeros(m.nv)
+        self._tau_link = np.zeros(m.nv)  # the link-contact push, joint torques (J_c^T F)
+        self._link_on = False  # the push is not zero
+        self._link_dir = np.zeros(3)  # the push's direction (sum of the forces), world axes
+        self._link_w = 0.0  # 1 while a scan finds a link contact, decaying after it
+        self._jac_c = np.zeros((3, m.nv))
+        self._link_keep = math.exp(-self.control_period * c.contact_every / c.link_push_decay) \
+            if c.link_push_decay > 0 else 0.0
+        self._link_torque = c.link_push > 0 or c.link_push_ratio > 0
+        # the palm's part for a planar task only: its palm follows its fingers in the plane
+        # (the cap, not planar, with it on the Allegro: 179 of 200; docs/articulated.md)
+        self._link_palm = c.link_palm_speed > 0 and self.layout.plane is not None
+        self._link_pushes = (self._link_torque or self._link_palm) and nf > 0
         self._blk = np.arange(nf)
         self._i3 = np.arange(3)
         self._eye3 = np.eye(3)
@@ -280,6 +318,8 @@ class ArticulatedBackend(MujocoBackend):
         v[self._all_dofs] = c.null_kp * (self._q_nom - d.qpos[self._all_qadr]) - c.null_kd * d.qvel[self._all_dofs]
         tau0 = self._tau0
         mujoco.mj_mulM(m, d, tau0, v)
+        if self._link_on and self._link_torque:  # links pushed off what they touch, in the same null space
+            tau0 += self._tau_link
         tau0[self._arm_dofs] = 0.0
         w = (X @ tau0).tolist()  # J M^-1 tau0
         y = []
@@ -335,6 +375,12 @@ class ArticulatedBackend(MujocoBackend):
         pos, base, mode = self._ctrl_pos, self._base, self._mode
         step = self.ctl.follow_speed * self.control_period * self.ctl.dynamics_every
         hp = self._hand_target
+        palm_push = None
+        if self._link_on and self._link_palm:  # a link pushed off: the palm helps
+            n = float(np.linalg.norm(self._link_dir))
+            if n > 1e-9:
+                palm_push = (self._link_dir * (self._link_w / n * self.ctl.link_palm_speed * self.control_period
+                                               * self.ctl.dynamics_every)).tolist()
         for k, pi in self._palm_ch:
             lo, hi = -math.inf, math.inf
             lo_all, hi_all = -math.inf, math.inf  # against the whole sampled reach: out of reach for sure
@@ -354,6 +400,8 @@ class ArticulatedBackend(MujocoBackend):
                 want = cur
             elif lo <= hi:
                 want = min(max(cur, lo), hi)
+                if palm_push is not None:
+                    want = min(max(want + palm_push[k], lo), hi)
             else:
                 want = 0.5 * (lo + hi)
             new = cur + max(-step, min(step, want - cur))
@@ -413,31 +461,63 @@ class ArticulatedBackend(MujocoBackend):
             self._scan_contacts()
 
     def _scan_contacts(self) -> None:
+        pushed = self._scan_hits()
+        if self._link_on and not pushed:  # the contacts ended: the push decays
+            self._link_w *= self._link_keep
+            self._tau_link *= self._link_keep
+            if self._link_w < 0.01:
+                self._tau_link[:] = 0.0
+                self._link_dir[:] = 0.0
+                self._link_w = 0.0
+                self._link_on = False
+
+    def _scan_hits(self) -> bool:
+        """Count the contacts no sensor sees; with link-contact avoidance on, set the push off
+        them (True when there is one)."""
         d = self.data
         n = d.ncon
         if not n:
-            return
+            return False
         geom = d.contact.geom[:n]
         hand = self._hand_geoms[geom]
         one = hand[:, 0] ^ hand[:, 1]  # hand against something else
         if not one.any():
-            return
+            return False
         tips = self._tip_mask[geom].any(axis=1)
         hits = np.nonzero(one & ~tips)[0]
         if not len(hits):
-            return
-        m = self.model
+            return False
+        m, c = self.model, self.ctl
         f6 = np.zeros(6)
+        pushed = False
         for k in hits:
-            g = int(geom[k, 0] if hand[k, 0] else geom[k, 1])
+            side = 0 if hand[k, 0] else 1
+            g = int(geom[k, side])
             mujoco.mj_contactForce(m, d, int(k), f6)
-            body = m.body(int(m.geom_bodyid[g])).name
+            b = int(m.geom_bodyid[g])
+            body = m.body(b).name
             rec = self.unseen.setdefault(body, [0, 0.0])
             rec[0] += 1
             f = abs(float(f6[0]))
             rec[1] = max(rec[1], f)
-            if f > self.ctl.unseen_force and self.first_unseen is None:
+            if f > c.unseen_force and self.first_unseen is None:
                 self.first_unseen = (body, f, self.state, self.time())
+            if self._link_pushes and self._finger_body[b] and f >= c.link_push_above:
+                # the normal points from geom 0 to geom 1: away from the other geom for the link
+                nrm = d.contact.frame[k, :3] * (-1.0 if side == 0 else 1.0)
+                push = max(min(c.link_push + c.link_push_ratio * f, c.link_push_max), 1e-3) * nrm
+                if not pushed:
+                    self._tau_link[:] = 0.0
+                    self._link_dir[:] = 0.0
+                    pushed = True
+                if self._link_torque:
+                    mujoco.mj_jac(m, d, self._jac_c, None, d.contact.pos[k], b)
+                    self._tau_link[self._all_dofs] += push @ self._jac_c[:, self._all_dofs]
+                self._link_dir += push
+        if pushed:
+            self._link_on = True
+            self._link_w = 1.0
+        return pushed
 
     # ------------------------------------------------------------- protocol
     def fingers(self) -> Sequence[FingerInfo]:

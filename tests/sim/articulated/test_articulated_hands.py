@@ -415,3 +415,88 @@ def test_a_scene_file_judges_an_articulated_hands_own_fingertips():
     assert "verdict failed" not in r.detail, r.detail
     assert {"position(f2).x", "position(f2).z"} <= set(r.measures)
     assert 0.0 < r.measures["position(f2).z"] < 0.1  # the tip over the table, in metres
+
+
+
+@dataclass
+class BallScene(ProbeScene):
+    """The probe scene plus a fixed 10 mm ball at `ball` (task frame, metres)."""
+
+    ball: tuple[float, float, float] = (0.0, 0.0, -1.0)
+
+    def build(self, spec):
+        super().build(spec)
+        spec.worldbody.add_geom(name="ball", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0], pos=list(self.ball))
+
+
+def _ball_on_a_link(plane=None, **gains):
+    """Per gain set: the ball's mean contact force over 0.5-1 s, how far f1's tip moved, the
+    palm's follow offset, the ball's contact normal (toward the link). The ball is pressed
+    1 mm into the Allegro f1's proximal link, on its face whose normal the finger's
+    null-space motion moves it along (without a plane); the fingertip's p axes hold where
+    it starts."""
+    from primdsl.sim.articulated.backend import ArticulatedGains
+
+    path = HANDS["allegro"]
+    fingers = (SimFinger("f1", "ff", ("x", "y", "z"), (0.03, 0.0, -0.06)),
+               SimFinger("f2", "mf", ("x", "y", "z"), (-0.03, 0.0, -0.06)))
+
+    def make(ball, control):
+        be = ArticulatedBackend(BallScene(palm=(0.0, 0.0, 0.10), wall_x=0.3, table_z=-0.2, ball=ball),
+                                SimHand("h", fingers), path, joints(path), 0, tip_sensors=True, control=control,
+                                plane=plane)
+        be.start()
+        return be
+
+    be = make((0.0, 0.0, -1.0), ArticulatedGains())
+    m, d = be.model, be.data
+    g = next(g for g in range(m.ngeom) if m.body(int(m.geom_bodyid[g])).name == "hand/ff_proximal"
+             and m.geom_contype[g])
+    half = float(m.geom_size[g, 0])  # the link box's half width along its local x, its face's normal
+    normal = d.geom_xmat[g].reshape(3, 3)[:, 0].copy()
+    ball = tuple(d.geom_xpos[g] + (half + 0.01 - 0.001) * normal)
+    out = {}
+    for name, kw in gains.items():
+        be = make(ball, ArticulatedGains(**kw))
+        m, d = be.model, be.data
+        tip0 = np.array(be.position("f1"))
+        for k, a in enumerate("xyz"):
+            if plane is None or a in plane:
+                be.command("f1", a, AxisCommand("p", position=float(tip0[k])))
+        bid = m.geom("ball").id
+        f6 = np.zeros(6)
+        forces = []
+        for t in range(1000):
+            be.step()
+            if t >= 500:
+                forces.append(0.0)
+                for k in range(d.ncon):
+                    if bid in d.contact.geom[k]:
+                        mujoco.mj_contactForce(m, d, k, f6)
+                        forces[-1] += f6[0]
+        out[name] = (float(np.mean(forces)), float(np.linalg.norm(np.array(be.position("f1")) - tip0)),
+                     np.array(be.follow), -normal)
+    return out
+
+
+def test_a_link_pressed_on_a_ball_is_pushed_off_while_the_tip_holds():
+    """Link-contact avoidance in the null space: the posture alone holds the link on the ball
+    (about 0.8 N in every scan), the push (`link_push`) takes it off (a few hundredths of a
+    newton on average) while the fingertip stays at its target."""
+    out = _ball_on_a_link(off={"link_push": 0.0, "link_palm_speed": 0.0}, push={"link_push": 2.0, "link_palm_speed": 0.0})
+    assert out["off"][0] > 0.4, out  # the posture holds the link on the ball
+    assert out["push"][0] < 0.2 * out["off"][0], out  # pushed off
+    assert out["push"][1] < 0.001, out  # the fingertip stays at its target
+
+
+def test_the_palm_moves_away_from_a_link_contact_within_the_reach():
+    """Link-contact avoidance by the palm (`link_palm_speed`, a task in a plane): while a
+    link touches the ball the palm's follow offset moves along the contact's normal (away
+    from the ball), and not without it or without the plane."""
+    out = _ball_on_a_link(plane="xz", still={"link_push": 0.0, "link_palm_speed": 0.0},
+                          palm={"link_push": 0.0, "link_palm_speed": 0.02})
+    assert np.abs(out["still"][2]).max() < 1e-9, out
+    moved, normal = out["palm"][2], out["palm"][3]
+    assert moved @ normal > 0.002, out  # millimetres away from the ball
+    assert out["palm"][0] < 0.5 * out["still"][0], out
+    assert np.abs(_ball_on_a_link(palm={"link_push": 0.0, "link_palm_speed": 0.02})["palm"][2]).max() < 1e-9
