@@ -54,8 +54,8 @@ class ArticulatedGains:
     #: something outside the hand (the unseen-contact scan) is pushed off along the contact
     #: normal. In the null space: `link_push` N per contact plus `link_push_ratio` times the
     #: contact's normal force (at most `link_push_max`), applied at the contact point
-    #: (J_c^T F) and projected with the posture torque (off: it moved no towel trial, the
-    #: fold's normal lies in the fingertip task's space). By the palm (a task that declares
+    #: (J_c^T F) and projected with the posture torque (off: alone it changed none of six towel
+    #: trials, the fold's normal lies in the fingertip task's space). By the palm (a task that declares
     #: a plane): its follow offset moves along the pushes at `link_palm_speed` within the
     #: interval that keeps every target in reach. Contacts weaker than `link_push_above` N
     #: are left alone; after the contacts end both decay with `link_push_decay` s
@@ -266,7 +266,7 @@ class ArticulatedBackend(MujocoBackend):
             if c.link_push_decay > 0 else 0.0
         self._link_torque = c.link_push > 0 or c.link_push_ratio > 0
         # the palm's part for a planar task only: its palm follows its fingers in the plane
-        # (the cap, not planar, with it on the Allegro: 179 of 200; docs/articulated.md)
+        # (the cap, not planar, with it on the Allegro: 179 of 200 against 195; docs/articulated.md)
         self._link_palm = c.link_palm_speed > 0 and self.layout.plane is not None
         self._link_pushes = (self._link_torque or self._link_palm) and nf > 0
         self._blk = np.arange(nf)
