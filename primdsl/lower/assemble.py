@@ -17,7 +17,7 @@ from ..passes.choice import choose_alternative
 from ..diagnostics import Diagnostic, Sink, sort_key
 from ..passes.scope import ENV, HAND, Scope
 from . import program as P
-from .claims import AXES, Claim, GraspInfo, Lowered, lower_action, merge
+from .claims import AXES, Claim, GraspInfo, Lowered, _scaled, lower_action, merge
 from ..passes.values import Folder, unit_scale
 from ..names import AXIS_INDEX
 from .lowerer import Lowerer
@@ -532,7 +532,3 @@ def _setting(act: P.Activity, name: str) -> P.PExpr:
     hand that the interpreter evaluates when the state is entered (`P.Activity.settings`)."""
     e = act.settings.get(name)
     return e if e is not None else P.Const(value=act.params[name])
-
-
-def _scaled(e: P.PExpr, k: float) -> P.PExpr:
-    return P.Const(value=k * e.value) if isinstance(e, P.Const) else P.Op(op="*", args=(P.Const(value=k), e))

@@ -9,12 +9,10 @@ sent, in docs/api.md, "Write a backend for a real hand".
 """
 from __future__ import annotations
 
-import dataclasses
-
 import math
 import operator
 import time as _time
-from dataclasses import field
+from dataclasses import field, replace
 from typing import Callable
 
 from ..records import record
@@ -512,7 +510,7 @@ class Interpreter:
         if self._driver is None:
             self._driver = _Driver(self)
         if a.settings:  # settings of the hand (a tip's radius), known now
-            a = dataclasses.replace(a, params={**a.params, **{n: float(self.compile(e)()) for n, e in a.settings.items()}})
+            a = replace(a, params={**a.params, **{n: float(self.compile(e)()) for n, e in a.settings.items()}})
         return kind.start(self._driver, a)
 
     def _setup_axes(self, st: P.PState) -> None:

@@ -417,7 +417,7 @@ class Summary:
     simulated_hand: dict[str, Any] = field(default_factory=dict)  # `Plan.simulated`
     #: the physics the trials ran on, ``"mujoco 4.2.0"`` (this process's; outcomes change
     #: between MuJoCo releases, so a result is quoted with it)
-    simulator: str = field(default_factory=lambda: simulator_version())
+    simulator: str = field(default_factory=simulator_version)
 
     @property
     def trials(self) -> int:
